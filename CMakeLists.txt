@@ -1,0 +1,43 @@
+cmake_minimum_required(VERSION 3.22)
+# C is enabled because Debian's VTK (viz/) needs it for its MPI target.
+project(netfall VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+# No -ffast-math: results must be bit-identical and NaN checks must work.
+set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+option(NETFALL_TESTS "Build the tests" ON)
+option(NETFALL_BENCH "Build the benchmarks (tests/bench)" ON)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(tomlplusplus REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(CLI11 REQUIRED)
+
+# Program version and source revision, stamped into every run.h5.
+execute_process(COMMAND git rev-parse --short=12 HEAD
+  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE NETFALL_REVISION
+  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+execute_process(COMMAND git status --porcelain --untracked-files=no
+  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE NETFALL_DIRTY ERROR_QUIET)
+if(NOT NETFALL_REVISION)
+  set(NETFALL_REVISION "unknown")
+elseif(NETFALL_DIRTY)
+  set(NETFALL_REVISION "${NETFALL_REVISION}-dirty")
+endif()
+configure_file(core/version.h.in ${CMAKE_BINARY_DIR}/generated/netfall/version.h @ONLY)
+
+add_subdirectory(core)
+add_subdirectory(apps)
+
+if(NETFALL_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

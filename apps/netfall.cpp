@@ -1,0 +1,108 @@
+// The netfall command: parse the arguments, call the core, print. Nothing else lives here.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+
+#include "model/builder.h"
+#include "netfall/version.h"
+#include "procedures/runner.h"
+#include "progress.h"
+#include "scene/reader.h"
+#include "step/stable_dt.h"
+
+namespace {
+
+// Exit codes: 0 done, 1 invalid scene, 2 usage, 3 run unstable, 4 files.
+constexpr int kExitScene = 1, kExitUnstable = 3, kExitFiles = 4;
+
+int cmd_check(const std::string& scene, const std::vector<std::string>& sets) {
+  try {
+    const nf::Model m = nf::load_model(scene, sets);
+    std::printf("%s: ok: %d nodes, %d bars, %d cables, %d anchors, %d boulders, %d sensors, %zu phases; "
+                "dt = %.4g s, critical dt = %.4g s\n",
+                scene.c_str(), m.nodes.size(), m.bars.size(), static_cast<int>(m.cables.size()),
+                m.anchors.size(), m.bodies.size(), m.sensors.size(), m.phases.size(), m.dt, m.dt_critical);
+    return 0;
+  } catch (const nf::SceneError& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return kExitScene;
+  }
+}
+
+int cmd_run(const std::string& scene, std::string out, const std::vector<std::string>& sets, bool force,
+            bool quiet, bool profile) {
+  nf::Model m;
+  try {
+    m = nf::load_model(scene, sets);
+  } catch (const nf::SceneError& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return kExitScene;
+  }
+  if (out.empty()) out = (std::filesystem::path("runs") / std::filesystem::path(scene).stem()).string();
+  nf::RunResult r;
+  try {
+    nf::prepare_run_folder(out, force);
+    nf::app::TerminalProgress progress(quiet, m);
+    nf::RunOptions opt;
+    opt.out_dir = out;
+    opt.profile = profile;
+    opt.progress = &progress;
+    r = nf::run(m, opt);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "netfall run: %s\n", e.what());
+    return kExitFiles;
+  }
+  const auto& j = r.summary;
+  if (profile && j.contains("profile")) {
+    std::fprintf(stderr, "stage        share   seconds\n");
+    for (auto it = j["profile"].begin(); it != j["profile"].end(); ++it)
+      std::fprintf(stderr, "%-12s %5.1f%%  %.3f\n", it.key().c_str(), 100 * it.value()["share"].get<double>(),
+                   it.value()["seconds"].get<double>());
+  }
+  if (r.unstable) {
+    std::fprintf(stderr, "netfall run: %s\nnetfall run: the frames written so far are in %s/run.h5\n",
+                 r.message.c_str(), out.c_str());
+    return kExitUnstable;
+  }
+  if (!quiet)
+    std::printf("%s: %lld steps, %.4g s simulated in %.3f s (time factor %.3g), energy balance error %.3g %%\n"
+                "results in %s/ (run.h5, run.xdmf, summary.json)\n",
+                scene.c_str(), static_cast<long long>(j["steps"].get<int64_t>()), j["simulated_s"].get<double>(),
+                j["wall_s"].get<double>(), j["time_factor"].get<double>(),
+                100 * j["energy"]["balance_error_rel"].get<double>(), out.c_str());
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"netfall: flexible rockfall barrier workbench"};
+  app.set_version_flag("--version", std::string(nf::kVersion) + " (" + nf::kRevision + ")");
+  app.require_subcommand(1);
+
+  std::string scene, out;
+  std::vector<std::string> sets;
+  bool force = false, quiet = false, profile = false;
+
+  CLI::App* run = app.add_subcommand("run", "run a scene's phases into a run folder");
+  run->add_option("scene", scene, "scene file (TOML)")->required();
+  run->add_option("--out", out, "run folder (default: runs/<scene name>)");
+  run->add_option("--set", sets, "override a scene value: key.path=value (repeatable)");
+  run->add_flag("--force", force, "overwrite an existing run folder");
+  run->add_flag("--quiet", quiet, "no progress output");
+  run->add_flag("--profile", profile, "time each stage of the step loop");
+
+  CLI::App* check = app.add_subcommand("check", "validate a scene");
+  check->add_option("scene", scene, "scene file (TOML)")->required();
+  check->add_option("--set", sets, "override a scene value: key.path=value (repeatable)");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  if (*check) return cmd_check(scene, sets);
+  if (*run) return cmd_run(scene, out, sets, force, quiet, profile);
+  return 2;
+}

@@ -1,0 +1,46 @@
+#include "components/anchor.h"
+
+namespace nf::anchor {
+
+void build(Table& root, ModelBuilder& b) {
+  for (Table& t : root.tables("anchor")) {
+    const std::string pt = t.req_string("point");
+    const std::string name = t.string("name", pt);
+    const double release = t.number("release_force", kInf, {0, kInf, true, false, true});  // [N]
+    t.finish();
+    const int n = b.node_ref(t, "point", pt);
+    if (n < 0 || !b.claim_name(t, "name", "anchor", name)) continue;
+    bool held = false;
+    for (int a = 0; a < b.m.anchors.size() && !held; ++a)
+      if (b.m.anchors.node[a] == n) {
+        t.error("point", "point '" + pt + "' is already held by anchor '" + b.m.anchors.name[a] + "'");
+        held = true;
+      }
+    if (held) continue;
+    b.m.anchors.node.push_back(n);
+    b.m.anchors.release_force.push_back(release);
+    b.m.anchors.name.push_back(name);
+  }
+}
+
+int count(const Model& m) { return m.anchors.size(); }
+
+void stage(const Model& m, State& s) {
+  const Anchors& a = m.anchors;
+  const bool release = m.has(kAnchorRelease);
+  for (int k = 0; k < a.size(); ++k) {
+    if (s.released[k]) continue;
+    const int n = a.node[k];
+    s.reaction[k] = -s.f[n];
+    // The node is held: it feels no net force while the anchor holds.
+    s.f[n].setZero();
+    if (release && s.reaction[k].norm() > a.release_force[k]) {
+      s.released[k] = 1;
+      s.inv_mass[n] = 1.0 / m.nodes.mass[n];
+      s.f[n] = -s.reaction[k];
+      s.reaction[k].setZero();
+    }
+  }
+}
+
+}  // namespace nf::anchor

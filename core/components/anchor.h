@@ -1,0 +1,12 @@
+#pragma once
+// Anchors: a node held fixed (zero displacement). Optionally released once the reaction
+// exceeds a force, after which the node moves freely.
+#include "components/registry.h"
+
+namespace nf::anchor {
+void build(Table& root, ModelBuilder& b);  // [[anchor]]
+int count(const Model& m);
+// Reaction of each anchor (the force that keeps its node still) and the release check.
+// Runs after all forces are summed, before the velocity update.
+void stage(const Model& m, State& s);
+}  // namespace nf::anchor

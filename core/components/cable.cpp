@@ -1,0 +1,171 @@
+#include "components/cable.h"
+
+#include <cmath>
+#include <numbers>
+
+namespace nf::cable {
+
+Section read_section(Table& t) {
+  Section s;
+  s.diameter = t.req_number("diameter", Range::positive());
+  const double nominal_area = std::numbers::pi * s.diameter * s.diameter / 4;
+  s.area = t.number("area", nominal_area, Range::positive());
+  s.youngs = t.number("youngs_modulus", 100e9, Range::positive());
+  const double density = t.number("density", 7850, Range::positive());  // [kg/m^3]
+  s.linear_density = t.number("linear_density", density * s.area, Range::non_negative());
+  s.pretension = t.number("pretension", 0, Range::non_negative());
+  return s;
+}
+
+double rest_length_for(double geometric_len, double tension, double ea) {
+  return geometric_len / (1 + tension / ea);
+}
+
+int add_bar(ModelBuilder& b, int n0, int n1, double rest_len, double ea, int cable,
+            double linear_density) {
+  Bars& bars = b.m.bars;
+  bars.n0.push_back(n0);
+  bars.n1.push_back(n1);
+  bars.rest_len.push_back(rest_len);
+  bars.ea.push_back(ea);
+  bars.cable.push_back(cable);
+  const double half = 0.5 * linear_density * rest_len;  // [kg]
+  b.m.nodes.mass[n0] += half;
+  b.m.nodes.mass[n1] += half;
+  return bars.size() - 1;
+}
+
+void build(Table& root, ModelBuilder& b) {
+  for (Table& t : root.tables("cable")) {
+    CableInfo c;
+    c.name = t.req_string("name");
+    b.claim_name(t, "name", "cable", c.name);
+    const std::vector<std::string> pts = t.req_string_list("points", 2);
+    const Section s = read_section(t);
+    const int per_span = t.integer("segments", 0, 0, 100000);
+    const double seg_len = t.number("segment_length", 0, Range::non_negative());
+    t.finish();
+    c.diameter = s.diameter;
+    c.youngs = s.youngs;
+    c.linear_density = s.linear_density;
+    c.pretension = s.pretension;
+
+    std::vector<int> ends;
+    for (const std::string& p : pts) ends.push_back(b.node_ref(t, "points", p));
+    bool ok = true;
+    for (int e : ends) ok = ok && e >= 0;
+    if (!ok) continue;
+
+    const int ci = static_cast<int>(b.m.cables.size());
+    const double ea = s.youngs * s.area;
+    c.first_bar = b.m.bars.size();
+    c.nodes.push_back(ends[0]);
+    for (size_t k = 0; k + 1 < ends.size(); ++k) {
+      const Vec3 a = b.m.nodes.x0[ends[k]], z = b.m.nodes.x0[ends[k + 1]];
+      const double len = (z - a).norm();
+      if (!(len > 0)) {
+        t.error("points", "span " + pts[k] + " -> " + pts[k + 1] +
+                              " has zero length: the two points coincide");
+        ok = false;
+        break;
+      }
+      int n = per_span > 0 ? per_span : 1;
+      if (per_span == 0 && seg_len > 0) n = std::max(1, static_cast<int>(std::ceil(len / seg_len - 1e-9)));
+      if (n > 100000) {
+        t.error("segment_length", "gives " + std::to_string(n) + " segments on one span (at most 100000)");
+        ok = false;
+        break;
+      }
+      int prev = ends[k];
+      for (int j = 1; j <= n; ++j) {
+        int next = ends[k + 1];
+        if (j < n) {
+          const Vec3 x = a + (z - a) * (static_cast<double>(j) / n);
+          next = b.add_node(c.name + "[" + std::to_string(c.nodes.size()) + "]", x, 0);
+        }
+        const double l = (b.m.nodes.x0[next] - b.m.nodes.x0[prev]).norm();
+        add_bar(b, prev, next, rest_length_for(l, s.pretension, ea), ea, ci, s.linear_density);
+        c.nodes.push_back(next);
+        prev = next;
+      }
+    }
+    if (!ok) continue;
+    c.n_bars = b.m.bars.size() - c.first_bar;
+    b.m.cables.push_back(std::move(c));
+  }
+}
+
+int count(const Model& m) { return m.bars.size(); }
+
+// Hot loop: one pass over the bars, gather two nodes, scatter the axial force.
+void forces(const Model& m, State& s) {
+  const Bars& b = m.bars;
+  const int n = b.size();
+  const int* n0 = b.n0.data();
+  const int* n1 = b.n1.data();
+  const double* l0 = b.rest_len.data();
+  const double* ea = b.ea.data();
+  Vec3* x = s.x.data();
+  Vec3* f = s.f.data();
+  double* tension = s.tension.data();
+  for (int e = 0; e < n; ++e) {
+    const Vec3 d = x[n1[e]] - x[n0[e]];
+    const double len = d.norm();
+    const double ext = len - l0[e];
+    // Tension only: a slack bar carries nothing.
+    if (ext > 0 && len > 0) {
+      const double t = ea[e] / l0[e] * ext;
+      const Vec3 fe = (t / len) * d;
+      f[n0[e]] += fe;
+      f[n1[e]] -= fe;
+      tension[e] = t;
+    } else {
+      tension[e] = 0;
+    }
+  }
+}
+
+double elastic_energy(const Model& m, const State& s) {
+  const Bars& b = m.bars;
+  double e = 0;
+  for (int i = 0; i < b.size(); ++i) {
+    const double ext = (s.x[b.n1[i]] - s.x[b.n0[i]]).norm() - b.rest_len[i];
+    if (ext > 0) e += 0.5 * b.ea[i] / b.rest_len[i] * ext * ext;
+  }
+  return e;
+}
+
+// Axial stiffness plus the geometric stiffness of the pre-tension, per bar.
+static double bar_k(const Model& m, int e) {
+  const double k = m.bars.ea[e] / m.bars.rest_len[e];
+  const double t0 = m.cables.empty() ? 0 : m.cables[m.bars.cable[e]].pretension;
+  return k + t0 / m.bars.rest_len[e];
+}
+
+void stiffness(const Model& m, const std::vector<double>& inv_mass, std::vector<double>& omega2) {
+  const Bars& b = m.bars;
+  for (int e = 0; e < b.size(); ++e) {
+    const double k = bar_k(m, e);
+    const double wi = inv_mass[b.n0[e]], wj = inv_mass[b.n1[e]];
+    const double cross = std::sqrt(wi * wj);
+    omega2[b.n0[e]] += k * (wi + cross);
+    omega2[b.n1[e]] += k * (wj + cross);
+  }
+}
+
+std::string stiffest_at(const Model& m, int node) {
+  const Bars& b = m.bars;
+  int best = -1;
+  for (int e = 0; e < b.size(); ++e)
+    if ((b.n0[e] == node || b.n1[e] == node) && (best < 0 || bar_k(m, e) > bar_k(m, best)))
+      best = e;
+  if (best < 0) return "";
+  const std::string cname = m.cables.empty() ? "?" : m.cables[b.cable[best]].name;
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "bar %d of cable '%s' (%s - %s, EA/L0 = %.4g N/m)", best,
+                cname.c_str(), m.nodes.name[b.n0[best]].c_str(),
+                m.nodes.name[b.n1[best]].c_str(), bar_k(m, best));
+  return buf;
+}
+
+}  // namespace nf::cable

@@ -1,0 +1,31 @@
+#pragma once
+// Cables: chains of tension-only linear elastic bars (E, area from the diameter, rest
+// length, optional pre-tension); the linear density gives lumped node masses.
+#include "components/registry.h"
+
+namespace nf::cable {
+
+// Section and material of a cable, read from a scene table (shared with net generators).
+struct Section {
+  double diameter = 0;        // [m] nominal
+  double area = 0;            // [m^2] metallic area (default: pi d^2 / 4)
+  double youngs = 100e9;      // [Pa]
+  double linear_density = 0;  // [kg/m] (default: density * area)
+  double pretension = 0;      // [N] initial tension (sets the rest length)
+};
+Section read_section(Table& t);
+
+// Appends one bar and lumps half its mass on each end. Returns the bar index.
+int add_bar(ModelBuilder& b, int n0, int n1, double rest_len, double ea, int cable,
+            double linear_density);
+// Rest length that gives tension T in a bar of geometric length L: L / (1 + T / EA).
+double rest_length_for(double geometric_len, double tension, double ea);
+
+void build(Table& root, ModelBuilder& b);  // [[cable]]
+int count(const Model& m);
+void forces(const Model& m, State& s);
+double elastic_energy(const Model& m, const State& s);
+void stiffness(const Model& m, const std::vector<double>& inv_mass, std::vector<double>& omega2);
+std::string stiffest_at(const Model& m, int node);
+
+}  // namespace nf::cable

@@ -1,0 +1,67 @@
+#include "components/cable_grid.h"
+
+#include "components/cable.h"
+
+namespace nf::cable_grid {
+
+void build(Table& root, ModelBuilder& b) {
+  for (Table& t : root.tables("cable_grid")) {
+    const std::string name = t.req_string("name");
+    const Vec3 origin = t.req_vec3("origin");  // [m] corner node [0,0]
+    const Vec3 eu = t.req_vec3("edge_u");      // [m] corner [0,0] -> [nu,0]
+    const Vec3 ev = t.req_vec3("edge_v");      // [m] corner [0,0] -> [0,nv]
+    const int nu = t.req_integer("cells_u", 1, 2000);
+    const int nv = t.req_integer("cells_v", 1, 2000);
+    const bool anchored = t.boolean("anchor_border", true);
+    const cable::Section s = cable::read_section(t);
+    t.finish();
+    if (!b.claim_name(t, "name", "cable", name)) continue;
+    if (!(eu.norm() > 0) || !(ev.norm() > 0) || !(eu.cross(ev).norm() > 1e-12 * eu.norm() * ev.norm())) {
+      t.error("edge_u", "edge_u and edge_v must be non-zero and not parallel");
+      continue;
+    }
+    if (static_cast<long>(nu + 1) * (nv + 1) > 4000000) {
+      t.error("cells_u", "grid too large (more than 4,000,000 nodes)");
+      continue;
+    }
+    const int ci = static_cast<int>(b.m.cables.size());
+    CableInfo c;
+    c.name = name;
+    c.diameter = s.diameter;
+    c.youngs = s.youngs;
+    c.linear_density = s.linear_density;
+    c.pretension = s.pretension;
+    c.first_bar = b.m.bars.size();
+    std::vector<int> id((nu + 1) * (nv + 1));
+    for (int j = 0; j <= nv; ++j)
+      for (int i = 0; i <= nu; ++i) {
+        const Vec3 x = origin + eu * (double(i) / nu) + ev * (double(j) / nv);
+        const std::string nn = name + "[" + std::to_string(i) + "," + std::to_string(j) + "]";
+        id[j * (nu + 1) + i] = b.add_node(nn, x, 0);
+        c.nodes.push_back(id[j * (nu + 1) + i]);
+      }
+    const double ea = s.youngs * s.area;
+    auto bar = [&](int p, int q) {
+      const double l = (b.m.nodes.x0[q] - b.m.nodes.x0[p]).norm();
+      cable::add_bar(b, p, q, cable::rest_length_for(l, s.pretension, ea), ea, ci, s.linear_density);
+    };
+    // Bars along u, then along v; a border bar joins two anchors and is kept for contact.
+    for (int j = 0; j <= nv; ++j)
+      for (int i = 0; i < nu; ++i) bar(id[j * (nu + 1) + i], id[j * (nu + 1) + i + 1]);
+    for (int j = 0; j < nv; ++j)
+      for (int i = 0; i <= nu; ++i) bar(id[j * (nu + 1) + i], id[(j + 1) * (nu + 1) + i]);
+    c.n_bars = b.m.bars.size() - c.first_bar;
+    b.m.cables.push_back(std::move(c));
+    if (anchored)
+      for (int j = 0; j <= nv; ++j)
+        for (int i = 0; i <= nu; ++i)
+          if (i == 0 || j == 0 || i == nu || j == nv) {
+            const int n = id[j * (nu + 1) + i];
+            b.m.anchors.node.push_back(n);
+            b.m.anchors.release_force.push_back(kInf);
+            b.m.anchors.name.push_back(b.m.nodes.name[n]);
+          }
+  }
+}
+
+}  // namespace nf::cable_grid

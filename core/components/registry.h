@@ -1,0 +1,35 @@
+#pragma once
+// The one table of component kinds. A new kind is a file pair in core/components/ and one
+// line in registry.cpp: its scene table, its factory and the stages it takes part in.
+// The step loop calls each kind once per stage (never per element) and only when the
+// kind has elements in the Model.
+#include <string>
+#include <vector>
+
+#include "model/builder.h"
+#include "model/state.h"
+
+namespace nf {
+
+struct ComponentKind {
+  const char* name;  // scene array-of-tables key: [[cable]], [[anchor]], ...
+  // Factory: reads every [[name]] table of the scene into the builder.
+  void (*build)(Table& root, ModelBuilder& b);
+  // Number of elements of this kind in a Model (0: the kind never runs).
+  int (*count)(const Model& m);
+  // Internal forces into s.f (and s.bf/s.bt); nullptr when the kind has none.
+  void (*forces)(const Model& m, State& s);
+  // Stored elastic energy [J]; nullptr when none.
+  double (*elastic_energy)(const Model& m, const State& s);
+  // Adds to each node's bound on omega^2 [1/s^2] for the stable time step (block
+  // Gershgorin: sum of k/m_i + k/sqrt(m_i m_j) over its elements); nullptr when none.
+  void (*stiffness)(const Model& m, const std::vector<double>& inv_mass,
+                    std::vector<double>& omega2);
+  // Describes the stiffest element of this kind at a node ("" when none), for messages.
+  std::string (*stiffest_at)(const Model& m, int node);
+};
+
+// Registry in build order (points before the cables that use them, ...).
+const std::vector<ComponentKind>& component_kinds();
+
+}  // namespace nf

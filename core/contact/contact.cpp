@@ -1,0 +1,252 @@
+#include "contact/contact.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace nf::contact {
+
+namespace {
+
+ContactLaw read_law(Table& t, double def_k) {
+  ContactLaw L;
+  L.stiffness = t.number("stiffness", def_k, Range::positive());                 // [N/m]
+  L.damping_ratio = t.number("damping_ratio", 0.0, Range::closed(0, 10));        // [-]
+  L.friction = t.number("friction", 0.5, Range::non_negative());                 // [-]
+  L.tangential_ratio = t.number("tangential_ratio", 0.5, Range::open_closed(0, 10));  // [-]
+  return L;
+}
+
+// One penalty contact. delta [m] > 0, N the generalised normal pointing from the body to
+// the deformable side (|N| <= 1), vrel [m/s] velocity of that side relative to the body
+// at the contact point, meff [kg]. Returns the force on the deformable side [N].
+inline Vec3 penalty(const ContactLaw& L, bool friction, double delta, const Vec3& N,
+                    const Vec3& vrel, double meff, Vec3& u, double dt, State& s, double& elastic) {
+  const double nn = N.norm();
+  const Vec3 n = N / nn;
+  const double k = L.stiffness;
+  const double c = 2 * L.damping_ratio * std::sqrt(k * meff);
+  const double rate = -N.dot(vrel);  // [m/s] d(delta)/dt
+  double fn = k * delta + c * rate;  // along N
+  if (fn < 0) fn = 0;
+  // Dashpot work, and the spring energy lost when the force is clipped at zero.
+  s.energy.contact_damping += (fn - k * delta) * rate * dt;
+  elastic += 0.5 * k * delta * delta;
+  Vec3 F = fn * N;
+  if (friction && L.friction > 0) {
+    const double kt = L.tangential_ratio * k;
+    const double fn_mag = fn * nn;
+    u -= u.dot(n) * n;  // keep the spring in the current tangent plane
+    const Vec3 vt = vrel - vrel.dot(n) * n;
+    u += vt * dt;
+    const double ulen = u.norm();
+    const double cap = L.friction * fn_mag / kt;
+    if (ulen > cap) {
+      // Slip: the spring stays at the Coulomb limit; the slip's work is dissipated.
+      s.energy.friction += L.friction * fn_mag * (ulen - cap);
+      u *= cap / ulen;
+    }
+    F -= kt * u;
+    elastic += 0.5 * kt * u.squaredNorm();
+  }
+  return F;
+}
+
+// Ends a contact: its tangential spring energy is dissipated, not lost from the ledger.
+inline void release(const ContactLaw& L, Vec3& u, uint8_t& on, State& s) {
+  s.energy.friction += 0.5 * L.tangential_ratio * L.stiffness * u.squaredNorm();
+  u.setZero();
+  on = 0;
+}
+
+inline double clamp01(double t) { return t < 0 ? 0 : (t > 1 ? 1 : t); }
+
+}  // namespace
+
+double segment_depth(const Shape& sh, const Vec3& a, const Vec3& b, double& t, Vec3& N) {
+  // phi(t) = max_k (alpha_k + beta_k t), convex: walk its upper envelope from t = 0.
+  const int nf = static_cast<int>(sh.normal.size());
+  const Vec3 d = b - a;
+  int k = 0;
+  double best = -kInf;
+  for (int j = 0; j < nf; ++j) {
+    const double al = sh.normal[j].dot(a) - sh.offset[j];
+    const double be = sh.normal[j].dot(d);
+    if (al > best || (al == best && be > sh.normal[k].dot(d))) {
+      best = al;
+      k = j;
+    }
+  }
+  t = 0;
+  double ak = sh.normal[k].dot(a) - sh.offset[k], bk = sh.normal[k].dot(d);
+  for (int guard = 0; guard < nf + 1; ++guard) {
+    if (bk >= 0) break;  // rising from here: minimum at t
+    double tn = 1;
+    int jn = -1;
+    double ajn = 0, bjn = 0;
+    for (int j = 0; j < nf; ++j) {
+      const double bj = sh.normal[j].dot(d);
+      if (bj <= bk) continue;
+      const double aj = sh.normal[j].dot(a) - sh.offset[j];
+      const double tj = (ak - aj) / (bj - bk);
+      if (tj < tn || (tj == tn && jn >= 0 && bj > bjn)) {
+        tn = tj;
+        jn = j;
+        ajn = aj;
+        bjn = bj;
+      }
+    }
+    if (jn < 0) {
+      t = 1;  // line k stays on top and keeps falling to the end
+      N = sh.normal[k];
+      return ak + bk;
+    }
+    t = std::max(t, tn);
+    if (bjn >= 0) {
+      // Minimum at the kink between faces k and jn: the combination whose slope is zero.
+      const double lam = bjn / (bjn - bk);
+      N = lam * sh.normal[k] + (1 - lam) * sh.normal[jn];
+      return ak + bk * t;
+    }
+    k = jn;
+    ak = ajn;
+    bk = bjn;
+  }
+  N = sh.normal[k];
+  return ak + bk * t;
+}
+
+void build(Table& root, ModelBuilder& b) {
+  Table c = root.table("contact");
+  b.m.contact = read_law(c, 1e7);
+  c.finish();
+  Table g = root.table("ground");
+  if (g.present()) {
+    b.m.ground.point = g.vec3("point", Vec3::Zero());
+    const Vec3 n = g.vec3("normal", Vec3::UnitZ());
+    if (!(n.norm() > 0)) g.error("normal", "expected a non-zero vector");
+    b.m.ground.normal = n.norm() > 0 ? n.normalized() : Vec3::UnitZ();
+    b.m.ground.law = read_law(g, 1e7);
+    g.finish();
+    b.m.effects |= kGround;
+  }
+}
+
+void boulder_stage(const Model& m, State& s) {
+  const ContactLaw& L = m.contact;
+  const bool friction = m.has(kContactFriction);
+  const double dt = m.dt;
+  const Bars& bars = m.bars;
+  const int nbar = bars.size();
+  const int nprim = nbar + static_cast<int>(m.contact_set.lone_node.size());
+  double elastic = 0;
+  int active = 0;
+  for (int bi = 0; bi < m.bodies.size(); ++bi) {
+    const Shape& sh = m.bodies.shape[bi];
+    const Vec3 c = s.bx[bi];
+    const Mat3 R = s.bq[bi].toRotationMatrix();
+    const double rb = sh.bound_radius;
+    const double M = m.bodies.mass[bi];
+    Vec3 fb = Vec3::Zero(), tb = Vec3::Zero();
+    Vec3* u = s.contact_u.data() + static_cast<size_t>(bi) * nprim;
+    uint8_t* on = s.contact_on.data() + static_cast<size_t>(bi) * nprim;
+    for (int p = 0; p < nprim; ++p) {
+      const bool seg = p < nbar;
+      const int i0 = seg ? bars.n0[p] : m.contact_set.lone_node[p - nbar];
+      const int i1 = seg ? bars.n1[p] : i0;
+      const Vec3 a = s.x[i0], z = s.x[i1];
+      // Broad phase: the segment's closest point to the centre against the bounding sphere.
+      const Vec3 d = z - a;
+      const double dd = d.squaredNorm();
+      double t = dd > 0 ? clamp01((c - a).dot(d) / dd) : 0;
+      Vec3 q = a + t * d;
+      if ((q - c).squaredNorm() >= rb * rb) {
+        if (on[p]) release(L, u[p], on[p], s);
+        continue;
+      }
+      double delta;
+      Vec3 N;
+      if (sh.kind == Shape::kSphere) {
+        const Vec3 r = q - c;
+        const double dist = r.norm();
+        delta = sh.radius - dist;
+        N = dist > 0 ? Vec3(r / dist) : Vec3(Vec3::UnitZ());
+      } else {
+        Vec3 Nb;
+        const double phi = segment_depth(sh, R.transpose() * (a - c), R.transpose() * (z - c), t, Nb);
+        delta = -phi;
+        N = R * Nb;
+        q = a + t * d;
+      }
+      if (!(delta > 0)) {
+        if (on[p]) release(L, u[p], on[p], s);
+        continue;
+      }
+      on[p] = 1;
+      ++active;
+      const Vec3 arm = q - c;
+      const Vec3 vseg = (1 - t) * s.v[i0] + t * s.v[i1];
+      const Vec3 vrel = vseg - (s.bv[bi] + s.bw[bi].cross(arm));
+      const double mseg = (1 - t) * m.nodes.mass[i0] + t * m.nodes.mass[i1];
+      const double meff = mseg * M / (mseg + M);
+      const Vec3 F = penalty(L, friction, delta, N, vrel, meff, u[p], dt, s, elastic);
+      if (seg) {
+        s.f[i0] += (1 - t) * F;
+        s.f[i1] += t * F;
+      } else {
+        s.f[i0] += F;
+      }
+      fb -= F;
+      tb -= arm.cross(F);
+    }
+    s.bf[bi] += fb;
+    s.bt[bi] += tb;
+  }
+  s.contact_elastic = elastic;
+  s.n_contacts = active;
+}
+
+void ground_stage(const Model& m, State& s) {
+  const Ground& g = m.ground;
+  const bool friction = m.has(kContactFriction) && g.law.friction > 0;
+  const double dt = m.dt;
+  double elastic = 0;
+  Vec3* u = s.ground_u.data();
+  // Nodes.
+  for (int i = 0; i < m.nodes.size(); ++i) {
+    const double h = (s.x[i] - g.point).dot(g.normal);
+    if (h >= 0 || s.inv_mass[i] == 0) {
+      if (u[i].squaredNorm() > 0) {
+        uint8_t dummy = 1;
+        release(g.law, u[i], dummy, s);
+      }
+      continue;
+    }
+    s.f[i] += penalty(g.law, friction, -h, g.normal, s.v[i], m.nodes.mass[i], u[i], dt, s, elastic);
+  }
+  // Bodies: the sphere's lowest point, or every vertex of a polyhedron.
+  int slot = m.nodes.size();
+  for (int bi = 0; bi < m.bodies.size(); ++bi) {
+    const Shape& sh = m.bodies.shape[bi];
+    const Mat3 R = s.bq[bi].toRotationMatrix();
+    const int nv = sh.kind == Shape::kSphere ? 1 : static_cast<int>(sh.vertex.size());
+    for (int k = 0; k < nv; ++k, ++slot) {
+      const Vec3 arm = sh.kind == Shape::kSphere ? Vec3(-sh.radius * g.normal) : Vec3(R * sh.vertex[k]);
+      const Vec3 p = s.bx[bi] + arm;
+      const double h = (p - g.point).dot(g.normal);
+      if (h >= 0) {
+        if (u[slot].squaredNorm() > 0) {
+          uint8_t dummy = 1;
+          release(g.law, u[slot], dummy, s);
+        }
+        continue;
+      }
+      const Vec3 vp = s.bv[bi] + s.bw[bi].cross(arm);
+      const Vec3 F = penalty(g.law, friction, -h, g.normal, vp, m.bodies.mass[bi], u[slot], dt, s, elastic);
+      s.bf[bi] += F;
+      s.bt[bi] += arm.cross(F);
+    }
+  }
+  s.ground_elastic = elastic;
+}
+
+}  // namespace nf::contact

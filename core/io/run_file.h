@@ -1,0 +1,143 @@
+#pragma once
+// run.h5: the one file a run leaves behind (provenance, topology, frames, sensor series,
+// phase table). RunWriter creates every dataset up front, then switches the file to SWMR
+// (single writer, multiple readers): each frame append is flushed, so a run that is killed
+// or crashes still leaves a file whose frames so far are readable. RunReader reads one
+// frame at a time (hyperslabs), so its memory does not grow with the length of a run.
+//
+// Layout (n_f frames, n_s sensor samples; all lengths [m], times [s], forces [N]):
+//   /                      attrs scene_text, scene_path, program_version, source_revision
+//                          (strings), dt [s], frame_rate [Hz], force_rate [Hz] (float64)
+//   /topology/node_names   (n_node) string        /topology/node_mass      (n_node) f64 [kg]
+//   /topology/bar_nodes    (n_bar, 2) i32         /topology/bar_rest_length (n_bar) f64 [m]
+//   /topology/bar_cable    (n_bar) i32            /topology/cable_names    (n_cable) string
+//   /topology/anchor_nodes (n_anchor) i32         /topology/anchor_names   (n_anchor) string
+//   /bodies/<i>            attrs name, kind ("sphere"|"polyhedron"), radius [m], mass [kg];
+//                          vertices (n_vert, 3) f64 [m] body frame; faces (sum of loop
+//                          lengths) i32 vertex indices; face_offsets (n_face + 1) i32
+//   /frames/time (n_f) f64 [s]   /frames/phase (n_f) i32   /frames/positions (n_f, n_node, 3)
+//   f64 [m]   /frames/bar_tension (n_f, n_bar) f32 [N]   /frames/body_position (n_f, n_body, 3)
+//   f64 [m]   /frames/body_orientation (n_f, n_body, 4) f64 quaternion (w, x, y, z)
+//   /sensors/names (n_sensor) string  /sensors/time (n_s) f64 [s]
+//   /sensors/values (n_s, n_sensor) f64 [N]
+//   /phases (n_phase) compound {name char[64], type char[16], t_start f64 [s], t_end f64 [s],
+//           steps i64}
+// Empty kinds keep their datasets with a zero dimension (e.g. bar_tension (n_f, 0)).
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "model/model.h"
+#include "model/state.h"
+
+namespace nf {
+
+class RunWriter {
+ public:
+  // Creates (truncates) path, writes provenance and topology, creates the extendible
+  // datasets and starts SWMR writing. Throws std::runtime_error naming file and dataset.
+  RunWriter(const std::string& path, const Model& m, const std::string& version,
+            const std::string& revision);
+  ~RunWriter();
+  RunWriter(const RunWriter&) = delete;
+  RunWriter& operator=(const RunWriter&) = delete;
+
+  // One frame: s.t, s.phase, s.x, s.tension (stored as float), s.bx, s.bq. Flushes the
+  // frame (and any buffered sensor rows) so a killed run keeps it.
+  void append_frame(const State& s);
+  // One sensor sample: t [s] and n_sensor values (in Model sensor order). Buffered in
+  // blocks; written when a block fills, on the next frame, on flush() and on close().
+  void append_sensors(double t, const double* values);
+  // One row of the phase table, written and flushed at once.
+  void append_phase(const std::string& name, const std::string& type, double t_start,
+                    double t_end, int64_t steps);
+  void flush();
+  // Writes what is buffered and closes the file; safe to call twice.
+  void close();
+
+  int n_frames() const;
+  const std::string& path() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> p_;
+};
+
+// Shape of a rigid body, for rendering.
+struct BodyShapeRecord {
+  std::string name;
+  std::string kind;              // "sphere" or "polyhedron"
+  double radius = 0;             // [m]
+  double mass = 0;               // [kg]
+  std::vector<Vec3> vertices;    // [m] body frame
+  std::vector<std::vector<int>> faces;  // vertex loops
+};
+
+struct PhaseRecord {
+  std::string name, type;
+  double t_start = 0, t_end = 0;  // [s]
+  int64_t steps = 0;
+};
+
+// Reads a run.h5, finished or not. Methods are const but not thread-safe (HDF5 serial).
+class RunReader {
+ public:
+  // Throws std::runtime_error naming the path and what is wrong ("file not found",
+  // "not an HDF5 file", "missing dataset /frames/positions").
+  explicit RunReader(const std::string& path);
+  ~RunReader();
+  RunReader(const RunReader&) = delete;
+  RunReader& operator=(const RunReader&) = delete;
+
+  const std::string& path() const;
+  // Picks up frames a live SWMR writer appended since the file was opened.
+  void refresh();
+
+  // Frames complete in every per-frame dataset (a killed writer may leave one partial).
+  int n_frames() const;
+  int n_nodes() const;
+  int n_bars() const;
+  int n_bodies() const;
+  int n_sensors() const;
+
+  double frame_time(int k) const;            // [s]
+  std::vector<double> frame_times() const;   // (n_frames) [s]
+  int frame_phase(int k) const;
+  std::vector<Vec3> positions(int k) const;  // (n_node) [m]
+  void positions(int k, std::vector<Vec3>& out) const;  // resizes out only if needed
+  std::vector<float> bar_tension(int k) const;          // (n_bar) [N]
+  void bar_tension(int k, std::vector<float>& out) const;
+  std::vector<Vec3> body_position(int k) const;         // (n_body) [m]
+  std::vector<Quat> body_orientation(int k) const;      // (n_body) body -> world
+
+  std::vector<std::string> node_names() const;
+  std::vector<double> node_mass() const;                // [kg]
+  std::vector<std::array<int, 2>> bar_nodes() const;
+  std::vector<double> bar_rest_length() const;          // [m]
+  std::vector<int> bar_cable() const;
+  std::vector<std::string> cable_names() const;
+  std::vector<int> anchor_nodes() const;
+  std::vector<std::string> anchor_names() const;
+  std::vector<BodyShapeRecord> body_shapes() const;
+
+  std::vector<std::string> sensor_names() const;
+  int n_sensor_samples() const;
+  std::vector<double> sensor_times() const;             // (n_s) [s]
+  std::vector<double> sensor_series(int sensor) const;  // (n_s) [N]
+
+  std::vector<PhaseRecord> phases() const;
+
+  bool has_attr(const std::string& name) const;
+  std::string attr(const std::string& name) const;   // root string attribute
+  double attr_double(const std::string& name) const;  // root numeric attribute
+  // Current extent of any dataset, e.g. {n_f, n_node, 3} for "/frames/positions".
+  std::vector<int64_t> dataset_shape(const std::string& dataset) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> p_;
+};
+
+}  // namespace nf

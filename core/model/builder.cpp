@@ -1,0 +1,134 @@
+#include "model/builder.h"
+
+#include <cmath>
+#include <cstdio>
+
+#include "components/registry.h"
+#include "contact/contact.h"
+#include "scene/scene.h"
+#include "step/stable_dt.h"
+
+namespace nf {
+
+int ModelBuilder::add_node(const std::string& name, const Vec3& x, double mass) {
+  const int i = m.nodes.size();
+  const std::string n = name.empty() ? "node[" + std::to_string(i) + "]" : name;
+  m.nodes.mass.push_back(mass);
+  m.nodes.x0.push_back(x);
+  m.nodes.name.push_back(n);
+  node_index_.emplace(n, i);
+  return i;
+}
+
+int ModelBuilder::find_node(const std::string& name) const {
+  const auto it = node_index_.find(name);
+  return it == node_index_.end() ? -1 : it->second;
+}
+
+int ModelBuilder::node_ref(Table& t, std::string_view key, const std::string& name) {
+  const int i = find_node(name);
+  if (i < 0) t.error(key, "unknown point '" + name + "' (define it in a [[point]] table or use a generated node name)");
+  return i;
+}
+
+bool ModelBuilder::claim_name(Table& t, std::string_view key, const std::string& kind,
+                              const std::string& name) {
+  if (name.empty()) {
+    t.error(key, "expected a non-empty name");
+    return false;
+  }
+  // Node names share one namespace with generated nodes ("cable[3]").
+  if (kind == "node" && find_node(name) >= 0) {
+    t.error(key, "a node named '" + name + "' already exists");
+    return false;
+  }
+  const auto [it, fresh] = names_.emplace(kind + "/" + name, t.path());
+  if (!fresh) t.error(key, kind + " name '" + name + "' is already used by " + it->second);
+  return fresh;
+}
+
+namespace {
+
+void decide_effects(Model& m, uint32_t switched_off) {
+  uint32_t e = 0;
+  const bool movers = m.nodes.size() > 0 || m.bodies.size() > 0;
+  if (m.gravity.norm() > 0 && movers) e |= kGravity;
+  for (const Phase& p : m.phases)
+    if (p.damping > 0) e |= kDamping;
+  if (m.bodies.size() > 0) e |= kBodies;
+  if (m.bodies.size() > 0 && (m.bars.size() > 0 || !m.contact_set.lone_node.empty())) {
+    e |= kContact;
+    if (m.contact.friction > 0) e |= kContactFriction;
+  }
+  if (m.effects & kGround) {
+    e |= kGround;
+    if (m.ground.law.friction > 0) e |= kContactFriction;
+  }
+  for (double r : m.anchors.release_force)
+    if (r < kInf) e |= kAnchorRelease;
+  m.effects = e & ~switched_off;
+}
+
+}  // namespace
+
+Model build_model(const SceneDoc& doc) {
+  Diagnostics diag;
+  Table root = doc.root(&diag);
+  ModelBuilder b;
+  b.m.scene_path = doc.file();
+  b.m.scene_text = doc.text();
+
+  const scene::SolverOptions opt = scene::read_solver(root, b);
+  for (const ComponentKind& k : component_kinds()) k.build(root, b);
+  contact::build(root, b);
+  scene::read_sensors(root, b);
+  scene::read_phases(root, b);
+  const uint32_t off = scene::read_effect_switches(root);
+  root.finish();
+  diag.throw_if_errors();
+
+  Model& m = b.m;
+  // A free node needs mass; an anchor that lets go frees its node.
+  std::vector<uint8_t> held(m.nodes.size(), 0);
+  for (int a = 0; a < m.anchors.size(); ++a)
+    held[m.anchors.node[a]] = m.anchors.release_force[a] < kInf ? 2 : 1;
+  for (int i = 0; i < m.nodes.size(); ++i)
+    if (!(m.nodes.mass[i] > 0) && held[i] != 1)
+      diag.error(doc.file(), "", "node '" + m.nodes.name[i] +
+                                     "' has no mass: give the point a mass [kg], attach a cable, or anchor it without release");
+  for (int i = 0; i < m.nodes.size(); ++i)
+    if (!std::isfinite(m.nodes.mass[i]))
+      diag.error(doc.file(), "", "node '" + m.nodes.name[i] + "' has a non-finite mass");
+  diag.throw_if_errors();
+
+  std::vector<uint8_t> on_bar(m.nodes.size(), 0);
+  for (int e = 0; e < m.bars.size(); ++e) on_bar[m.bars.n0[e]] = on_bar[m.bars.n1[e]] = 1;
+  for (int i = 0; i < m.nodes.size(); ++i)
+    if (!on_bar[i]) m.contact_set.lone_node.push_back(i);
+
+  decide_effects(m, off);
+  for (const ComponentKind& k : component_kinds())
+    if (k.forces && k.count && k.count(m) > 0) m.force_kernels.push_back(k.forces);
+
+  const StableStep st = estimate_stable_step(m);
+  m.dt_critical = st.dt_critical;
+  if (m.dt > st.dt_critical && !opt.allow_dt_above_critical) {
+    char buf[512];
+    std::snprintf(buf, sizeof buf,
+                  "dt = %.4g s exceeds the estimated critical explicit step %.4g s (set by %s at "
+                  "node '%s'); lower dt, or set solver.allow_dt_above_critical = true to run anyway",
+                  m.dt, st.dt_critical, st.element.empty() ? "?" : st.element.c_str(),
+                  st.node >= 0 ? m.nodes.name[st.node].c_str() : "a boulder");
+    diag.error(opt.dt_where, "solver.dt", buf);
+    diag.throw_if_errors();
+  }
+  return std::move(b.m);
+}
+
+Model load_model(const std::string& path, const std::vector<std::string>& overrides) {
+  SceneDoc doc = SceneDoc::load(path);
+  for (const std::string& o : overrides) doc.apply_override(o);
+  return build_model(doc);
+}
+
+}  // namespace nf

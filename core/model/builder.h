@@ -1,0 +1,39 @@
+#pragma once
+// ModelBuilder: the mutable workspace the component factories fill while a scene is read.
+// It owns the Model under construction and the table of named points (every node has a
+// name, so routes and anchors can refer to generated nodes too).
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "model/model.h"
+#include "scene/reader.h"
+
+namespace nf {
+
+class ModelBuilder {
+ public:
+  Model m;
+
+  // Adds a node; an empty name is replaced by "node[i]". Returns its index.
+  int add_node(const std::string& name, const Vec3& x, double mass);
+  // Index of a named node, or -1.
+  int find_node(const std::string& name) const;
+  // Looks a reference up; records an error at t.key ("unknown point ...") when absent.
+  int node_ref(Table& t, std::string_view key, const std::string& name);
+
+  // Names must be unique within a kind: records an error at t.key on a clash.
+  bool claim_name(Table& t, std::string_view key, const std::string& kind,
+                  const std::string& name);
+
+ private:
+  std::unordered_map<std::string, int> node_index_;
+  std::unordered_map<std::string, std::string> names_;  // "kind/name" -> owner path
+};
+
+// Builds the Model from a parsed scene. Throws SceneError listing every problem.
+Model build_model(const SceneDoc& doc);
+// Loads a scene file, applies "key=value" overrides, builds. Throws SceneError.
+Model load_model(const std::string& path, const std::vector<std::string>& overrides = {});
+
+}  // namespace nf

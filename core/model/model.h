@@ -1,0 +1,172 @@
+#pragma once
+// Model: everything the builder compiles from a scene and that never changes during a run
+// (topology, rest lengths, stiffnesses, laws, flags, dt). Flat arrays per component kind,
+// indexed by int; names live in cold tables beside them. Stages read `const Model&`.
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace nf {
+
+struct State;
+using Vec3 = Eigen::Vector3d;
+using Mat3 = Eigen::Matrix3d;
+using Quat = Eigen::Quaterniond;
+
+inline constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// Effects a scene can have. The builder sets the bit only when the scene has work for it
+// (and the scene did not switch it off); the step loop runs a stage only when its bit is set.
+enum Effect : uint32_t {
+  kGravity = 1u << 0,
+  kDamping = 1u << 1,          // mass-proportional damping (equilibrium phases)
+  kContact = 1u << 2,          // boulder against nodes and cable segments
+  kContactFriction = 1u << 3,  // Coulomb friction in boulder contact
+  kGround = 1u << 4,           // ground plane
+  kAnchorRelease = 1u << 5,    // anchors that let go above a force
+  kBodies = 1u << 6,           // rigid bodies present (boulders)
+};
+struct EffectInfo {
+  Effect bit;
+  const char* name;  // scene key in [effects]
+};
+inline constexpr EffectInfo kEffectTable[] = {
+    {kGravity, "gravity"},       {kDamping, "damping"}, {kContact, "contact"},
+    {kContactFriction, "contact_friction"}, {kGround, "ground"},
+    {kAnchorRelease, "anchor_release"},
+};
+
+// Point masses, 3 DOF each.
+struct Nodes {
+  std::vector<double> mass;       // (n_node) [kg] lumped: cable share + point mass
+  std::vector<Vec3> x0;           // (n_node) [m] initial positions
+  std::vector<std::string> name;  // (n_node) cold: "cable[3]", "grid[2,5]", point names
+  int size() const { return static_cast<int>(mass.size()); }
+};
+
+// Tension-only linear elastic bars: the elements of every cable.
+struct Bars {
+  std::vector<int> n0, n1;         // (n_bar) end nodes
+  std::vector<double> rest_len;    // (n_bar) [m] unstretched length
+  std::vector<double> ea;          // (n_bar) [N] axial rigidity E*A
+  std::vector<int> cable;          // (n_bar) owning cable
+  int size() const { return static_cast<int>(n0.size()); }
+};
+
+// Cold description of each cable (a chain of bars).
+struct CableInfo {
+  std::string name;
+  double diameter = 0;        // [m]
+  double youngs = 0;          // [Pa]
+  double linear_density = 0;  // [kg/m]
+  double pretension = 0;      // [N]
+  int first_bar = 0, n_bars = 0;
+  std::vector<int> nodes;     // nodes along the cable, in order
+};
+
+// Anchors hold a node fixed; optionally they let go when the reaction exceeds a force.
+struct Anchors {
+  std::vector<int> node;               // (n_anchor)
+  std::vector<double> release_force;   // (n_anchor) [N], kInf = never
+  std::vector<std::string> name;       // (n_anchor) cold
+  int size() const { return static_cast<int>(node.size()); }
+};
+
+// Convex shape of a rigid body, in its body frame (origin at the centre of mass).
+struct Shape {
+  enum Kind { kSphere, kPolyhedron } kind = kSphere;
+  double radius = 0;         // [m] sphere radius
+  double bound_radius = 0;   // [m] radius of the bounding sphere about the centre of mass
+  std::vector<Vec3> normal;  // (n_face) outward unit normals (polyhedron)
+  std::vector<double> offset;  // (n_face) [m] plane offsets: inside when n.p <= offset
+  std::vector<Vec3> vertex;    // (n_vert) [m]
+  std::vector<std::vector<int>> face;  // cold, (n_face) vertex loops, counter-clockwise
+  double volume = 0;           // [m^3]
+};
+
+// Rigid bodies, 6 DOF each (boulders; posts join with the component models).
+struct Bodies {
+  std::vector<double> mass;       // (n_body) [kg]
+  std::vector<Vec3> inertia;      // (n_body) [kg m^2] principal moments (body axes)
+  std::vector<Shape> shape;       // (n_body)
+  std::vector<Vec3> x0, v0, w0;   // (n_body) [m], [m/s], [rad/s] initial state
+  std::vector<Quat> q0;           // (n_body) initial orientation, body -> world
+  std::vector<std::string> name;  // (n_body) cold
+  int size() const { return static_cast<int>(mass.size()); }
+};
+
+// Penalty contact law shared by boulder contact and the ground.
+struct ContactLaw {
+  double stiffness = 0;       // [N/m] normal penalty stiffness
+  double damping_ratio = 0;   // [-] of critical, on the normal dashpot
+  double friction = 0;        // [-] Coulomb coefficient
+  double tangential_ratio = 0.5;  // [-] tangential spring stiffness / normal stiffness
+};
+
+struct Ground {
+  Vec3 point = Vec3::Zero();     // [m] a point of the plane
+  Vec3 normal = Vec3::UnitZ();   // [-] unit normal, pointing to the free side
+  ContactLaw law;
+};
+
+// Contact primitives: each bar is a segment; nodes that belong to no bar are points.
+struct ContactSet {
+  std::vector<int> lone_node;  // (n_lone) nodes without bars, checked as points
+};
+
+enum class SensorKind { kBarTension, kAnchorReaction };
+struct Sensors {
+  std::vector<SensorKind> kind;   // (n_sensor)
+  std::vector<int> index;         // (n_sensor) bar or anchor index
+  std::vector<std::string> name;  // (n_sensor) cold
+  int size() const { return static_cast<int>(kind.size()); }
+};
+
+enum class PhaseType { kDynamic, kEquilibrium };
+struct Phase {
+  std::string name;
+  PhaseType type = PhaseType::kDynamic;
+  double duration = 0;        // [s] simulated time (the phase's upper bound)
+  double damping = 0;         // [1/s] mass-proportional damping coefficient alpha
+  double residual_tol = 0;    // [-] equilibrium ends when max residual / weight below this
+};
+
+struct Output {
+  double frame_rate = 500;         // [Hz] node positions (and element forces)
+  double force_rate = 10000;       // [Hz] named sensor series
+  double element_force_rate = 0;   // [Hz] element forces; 0: with the frames
+};
+
+struct Model {
+  // Scene provenance (stored in run.h5).
+  std::string scene_path, scene_text;
+
+  double dt = 1e-5;            // [s] time step
+  double dt_critical = kInf;   // [s] estimated explicit stability limit
+  Vec3 gravity{0, 0, -9.81};   // [m/s^2]
+  uint32_t effects = 0;        // Effect bits with work in this scene
+  // Stops a run when the energy balance error exceeds this share of the reference energy.
+  double instability_energy_rel = 0.25;  // [-]
+
+  Nodes nodes;
+  Bars bars;
+  std::vector<CableInfo> cables;
+  Anchors anchors;
+  Bodies bodies;
+  ContactLaw contact;
+  ContactSet contact_set;
+  Ground ground;
+  Sensors sensors;
+  std::vector<Phase> phases;
+  Output output;
+
+  // Force kernels of the component kinds present, in registry order (one call per kind).
+  std::vector<void (*)(const Model&, State&)> force_kernels;
+
+  bool has(Effect e) const { return (effects & e) != 0; }
+};
+
+}  // namespace nf

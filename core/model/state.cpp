@@ -1,0 +1,42 @@
+#include "model/state.h"
+
+namespace nf {
+
+State make_state(const Model& m) {
+  State s;
+  const int nn = m.nodes.size(), nb = m.bodies.size();
+  s.x = m.nodes.x0;
+  s.v.assign(nn, Vec3::Zero());
+  s.f.assign(nn, Vec3::Zero());
+  s.inv_mass.resize(nn);
+  for (int i = 0; i < nn; ++i) s.inv_mass[i] = m.nodes.mass[i] > 0 ? 1.0 / m.nodes.mass[i] : 0;
+  for (int a = 0; a < m.anchors.size(); ++a) s.inv_mass[m.anchors.node[a]] = 0;
+
+  s.bx = m.bodies.x0;
+  s.bv = m.bodies.v0;
+  s.bq = m.bodies.q0;
+  s.bw = m.bodies.w0;
+  s.bL.resize(nb);
+  for (int b = 0; b < nb; ++b) {
+    // L = R I R^T w
+    const Mat3 R = s.bq[b].toRotationMatrix();
+    s.bL[b] = R * m.bodies.inertia[b].cwiseProduct(R.transpose() * s.bw[b]);
+  }
+  s.bf.assign(nb, Vec3::Zero());
+  s.bt.assign(nb, Vec3::Zero());
+
+  s.tension.assign(m.bars.size(), 0.0);
+  s.reaction.assign(m.anchors.size(), Vec3::Zero());
+  s.released.assign(m.anchors.size(), 0);
+
+  const size_t nprim = m.bars.size() + m.contact_set.lone_node.size();
+  s.contact_u.assign(nprim * nb, Vec3::Zero());
+  s.contact_on.assign(nprim * nb, 0);
+  size_t ground_slots = nn;
+  for (const Shape& sh : m.bodies.shape)
+    ground_slots += sh.kind == Shape::kSphere ? 1 : sh.vertex.size();
+  s.ground_u.assign(ground_slots, Vec3::Zero());
+  return s;
+}
+
+}  // namespace nf

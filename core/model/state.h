@@ -1,0 +1,87 @@
+#pragma once
+// State: everything that changes during a run. Sized once by make_state(); a step never
+// allocates. Velocities are synchronous with positions between steps (velocity Verlet).
+#include <array>
+#include <cstdint>
+
+#include "model/model.h"
+
+namespace nf {
+
+// Stages of the step loop, for counters and the --profile timers.
+enum Stage : int {
+  kStageIntegrate = 0,
+  kStageGravity,
+  kStageComponents,
+  kStageContact,
+  kStageGround,
+  kStageDamping,
+  kStageAnchors,
+  kStageCount
+};
+inline constexpr const char* kStageName[kStageCount] = {
+    "integrate", "gravity", "components", "contact", "ground", "damping", "anchors"};
+
+struct StageStats {
+  std::array<int64_t, kStageCount> calls{};   // times each stage ran
+  std::array<double, kStageCount> seconds{};  // [s] wall time, filled only when profiling
+};
+
+// Energy ledger [J]. Potential and kinetic terms are sampled; dissipated terms accumulate.
+struct Ledger {
+  double kinetic = 0;        // nodes and bodies (translation + rotation)
+  double gravitational = 0;  // -m g.x, relative to the origin
+  double elastic = 0;        // bars, contact and ground penalty springs
+  double damping = 0;        // dissipated by mass-proportional damping
+  double contact_damping = 0;  // dissipated by the normal dashpots
+  double friction = 0;       // dissipated by contact and ground friction (slip work)
+  double total() const {
+    return kinetic + gravitational + elastic + damping + contact_damping + friction;
+  }
+  double dissipated() const { return damping + contact_damping + friction; }
+};
+
+struct State {
+  double t = 0;       // [s]
+  int64_t step = 0;
+
+  // Nodes (n_node)
+  std::vector<Vec3> x;           // [m]
+  std::vector<Vec3> v;           // [m/s]
+  std::vector<Vec3> f;           // [N] total force of the current step
+  std::vector<double> inv_mass;  // [1/kg], 0 while an anchor holds the node
+
+  // Bodies (n_body)
+  std::vector<Vec3> bx, bv;   // [m], [m/s] centre of mass
+  std::vector<Quat> bq;       // body frame -> world
+  std::vector<Vec3> bL;       // [kg m^2/s] angular momentum, world frame
+  std::vector<Vec3> bw;       // [rad/s] angular velocity, world frame
+  std::vector<Vec3> bf, bt;   // [N], [N m] force and torque of the current step
+
+  // Bars (n_bar)
+  std::vector<double> tension;  // [N] of the last force evaluation
+
+  // Anchors (n_anchor)
+  std::vector<Vec3> reaction;      // [N] force the anchor exerts on its node
+  std::vector<uint8_t> released;   // 1 once the anchor let go
+
+  // Contact history: tangential spring per (primitive, body); primitives are the bars
+  // then the lone nodes. Ground history per node and per body.
+  std::vector<Vec3> contact_u;       // (n_prim * n_body) [m] tangential spring extension
+  std::vector<uint8_t> contact_on;   // (n_prim * n_body) 1 while in contact
+  std::vector<Vec3> ground_u;        // (n_node + n_body) [m]
+  int n_contacts = 0;                // active boulder contacts this step
+  double contact_elastic = 0;        // [J] penalty springs of the current boulder contacts
+  double ground_elastic = 0;         // [J] penalty springs of the current ground contacts
+
+  double damping = 0;  // [1/s] current mass-proportional damping coefficient (phase)
+  int phase = 0;       // index of the running phase
+
+  Ledger energy;
+  StageStats stats;
+};
+
+// Allocates and fills a State with the Model's initial conditions.
+State make_state(const Model& m);
+
+}  // namespace nf

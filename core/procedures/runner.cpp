@@ -1,0 +1,327 @@
+#include "procedures/runner.h"
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <memory>
+
+#include "io/json_file.h"
+#include "io/run_file.h"
+#include "io/xdmf.h"
+#include "components/registry.h"
+#include "netfall/version.h"
+#include "step/energy.h"
+#include "step/step.h"
+
+namespace nf {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+uint64_t state_hash(const State& s) {
+  uint64_t h = 1469598103934665603ull;
+  auto mix = [&](const void* p, size_t n) {
+    const auto* c = static_cast<const unsigned char*>(p);
+    for (size_t i = 0; i < n; ++i) h = (h ^ c[i]) * 1099511628211ull;
+  };
+  mix(s.x.data(), s.x.size() * sizeof(Vec3));
+  mix(s.v.data(), s.v.size() * sizeof(Vec3));
+  mix(s.f.data(), s.f.size() * sizeof(Vec3));
+  mix(s.bx.data(), s.bx.size() * sizeof(Vec3));
+  mix(s.bv.data(), s.bv.size() * sizeof(Vec3));
+  mix(s.bq.data(), s.bq.size() * sizeof(Quat));
+  mix(s.bL.data(), s.bL.size() * sizeof(Vec3));
+  mix(&s.t, sizeof s.t);
+  return h;
+}
+
+void prepare_run_folder(const std::string& dir, bool force) {
+  std::error_code ec;
+  if (fs::exists(dir, ec)) {
+    if (!fs::is_directory(dir, ec)) throw std::runtime_error(dir + ": exists and is not a folder");
+    if (!fs::is_empty(dir, ec)) {
+      if (!force)
+        throw std::runtime_error(dir + ": folder exists and is not empty; use --force to overwrite it");
+      // Only what a run writes is removed: a user's other files stay.
+      for (const char* f : {"run.h5", "run.xdmf", "summary.json", "dossier.html", "dossier.pdf", "movie.mp4"})
+        fs::remove(fs::path(dir) / f, ec);
+      fs::remove_all(fs::path(dir) / "frames", ec);
+    }
+  }
+  fs::create_directories(dir, ec);
+  if (ec) throw std::runtime_error(dir + ": cannot create folder (" + ec.message() + ")");
+}
+
+namespace {
+
+const char* type_name(PhaseType t) { return t == PhaseType::kEquilibrium ? "equilibrium" : "dynamic"; }
+
+nlohmann::json ledger_json(const Ledger& e, double e0, double err_rel) {
+  return {{"kinetic_J", e.kinetic},
+          {"gravitational_J", e.gravitational},
+          {"elastic_J", e.elastic},
+          {"damping_J", e.damping},
+          {"contact_damping_J", e.contact_damping},
+          {"friction_J", e.friction},
+          {"dissipated_J", e.dissipated()},
+          {"total_J", e.total()},
+          {"initial_total_J", e0},
+          {"balance_error_rel", err_rel}};
+}
+
+// Energy balance watch: the relative error is |E(t) - E(0)| over the largest energy that
+// moved (kinetic + elastic + dissipated + change of gravitational).
+struct Watch {
+  double e0 = 0, grav0 = 0, scale = 0, max_err = 0;
+  double rel() const { return scale > 0 ? max_err / scale : 0; }
+};
+
+// Names the node that went wrong (non-finite, else fastest) and its stiffest element.
+std::string culprit(const Model& m, const State& s) {
+  int worst = -1;
+  double vmax = -1;
+  for (int i = 0; i < m.nodes.size(); ++i) {
+    if (!s.x[i].allFinite() || !s.v[i].allFinite()) {
+      worst = i;
+      vmax = kInf;
+      break;
+    }
+    const double v = s.v[i].norm();
+    if (v > vmax) {
+      vmax = v;
+      worst = i;
+    }
+  }
+  std::string out;
+  char buf[256];
+  if (worst >= 0) {
+    if (vmax == kInf) {
+      std::snprintf(buf, sizeof buf, "node '%s' has a non-finite position or velocity", m.nodes.name[worst].c_str());
+    } else {
+      std::snprintf(buf, sizeof buf, "fastest node '%s' at %.4g m/s", m.nodes.name[worst].c_str(), vmax);
+    }
+    out = buf;
+    for (const ComponentKind& k : component_kinds())
+      if (k.stiffest_at && k.count && k.count(m) > 0) {
+        const std::string d = k.stiffest_at(m, worst);
+        if (!d.empty()) out += "; its stiffest element is " + d;
+      }
+  }
+  for (int b = 0; b < m.bodies.size(); ++b)
+    if (!s.bx[b].allFinite() || !s.bv[b].allFinite())
+      out += (out.empty() ? "" : "; ") + ("boulder '" + m.bodies.name[b] + "' has a non-finite state");
+  return out;
+}
+
+}  // namespace
+
+RunResult run(const Model& m, const RunOptions& opt) {
+  const auto wall0 = Clock::now();
+  RunResult r;
+  State& s = r.state;
+  s = make_state(m);
+  s.damping = m.phases.empty() || !m.has(kDamping) ? 0 : m.phases[0].damping;
+  compute_forces(m, s, opt.profile);
+  sample_energy(m, s);
+  Watch w;
+  w.e0 = s.energy.total();
+  w.grav0 = s.energy.gravitational;
+
+  std::unique_ptr<RunWriter> out;
+  const fs::path dir(opt.out_dir);
+  if (!opt.out_dir.empty()) out = std::make_unique<RunWriter>((dir / "run.h5").string(), m, kVersion, kRevision);
+
+  const double dt = m.dt;
+  const int64_t frame_every = std::max<int64_t>(1, std::llround(1.0 / (m.output.frame_rate * dt)));
+  const int64_t sensor_every = std::max<int64_t>(1, std::llround(1.0 / (m.output.force_rate * dt)));
+  const int ns = m.sensors.size();
+  std::vector<double> sensor_val(ns, 0.0), sensor_max(ns, 0.0);
+  auto read_sensors = [&] {
+    for (int k = 0; k < ns; ++k) {
+      const int i = m.sensors.index[k];
+      sensor_val[k] = m.sensors.kind[k] == SensorKind::kBarTension ? s.tension[i] : s.reaction[i].norm();
+      sensor_max[k] = std::max(sensor_max[k], sensor_val[k]);
+    }
+  };
+  // Deflection is measured along the impact: the first boulder's velocity, else gravity.
+  Vec3 dir_imp = -Vec3::UnitZ();
+  if (m.bodies.size() > 0 && m.bodies.v0[0].norm() > 0) dir_imp = m.bodies.v0[0].normalized();
+  else if (m.gravity.norm() > 0) dir_imp = m.gravity.normalized();
+
+  if (out) {
+    out->append_frame(s);
+    read_sensors();
+    out->append_sensors(s.t, sensor_val.data());
+  }
+
+  // Samples the ledger and watches for blow-up; false when the run must stop.
+  auto watch = [&]() -> bool {
+    sample_energy(m, s);
+    const Ledger& e = s.energy;
+    const double tot = e.total();
+    const double moved = e.kinetic + e.elastic + e.dissipated() + std::abs(e.gravitational - w.grav0);
+    double vmax = 0;
+    for (int i = 0; i < m.nodes.size(); ++i) vmax = std::max(vmax, s.v[i].squaredNorm());
+    for (int b = 0; b < m.bodies.size(); ++b) vmax = std::max(vmax, s.bv[b].squaredNorm());
+    vmax = std::sqrt(vmax);
+    const bool finite = std::isfinite(tot) && std::isfinite(moved) && std::isfinite(vmax);
+    if (finite) {
+      w.scale = std::max(w.scale, moved);
+      w.max_err = std::max(w.max_err, std::abs(tot - w.e0));
+    }
+    const double growth = tot - w.e0;
+    const bool blowup = finite && growth > m.instability_energy_rel * w.scale && growth > 1e-3;
+    const bool too_fast = finite && vmax > 2000;
+    if (finite && !blowup && !too_fast) return true;
+    char buf[384];
+    std::snprintf(buf, sizeof buf,
+                  "run unstable at t = %.6g s (step %lld, phase '%s'): %s; ",
+                  s.t, static_cast<long long>(s.step), m.phases[s.phase].name.c_str(),
+                  !finite ? "non-finite state" : blowup ? "the energy grew without a source" : "a speed above 2000 m/s");
+    r.message = buf + culprit(m, s);
+    std::snprintf(buf, sizeof buf, " (energy balance error %.3g %%, dt = %.4g s, estimated critical step %.4g s)",
+                  100 * (finite ? growth / std::max(w.scale, 1e-300) : NAN), dt, m.dt_critical);
+    r.message += buf;
+    r.unstable = true;
+    return false;
+  };
+
+  nlohmann::json phases = nlohmann::json::array();
+  int64_t total_steps = 0;
+  bool stop = false;
+  for (int k = 0; k < static_cast<int>(m.phases.size()) && !stop; ++k) {
+    const Phase& p = m.phases[k];
+    s.phase = k;
+    s.damping = m.has(kDamping) ? p.damping : 0;
+    const double t_start = s.t;
+    const int64_t n_steps = std::max<int64_t>(1, std::llround(p.duration / dt));
+    std::fill(sensor_max.begin(), sensor_max.end(), 0.0);
+    const std::vector<Vec3> x_start = s.x;
+    double max_defl = 0;
+    double residual = -1;  // [-] max out-of-balance force over the largest weight
+    double wmax = 0;
+    for (int i = 0; i < m.nodes.size(); ++i) wmax = std::max(wmax, m.nodes.mass[i] * m.gravity.norm());
+    if (opt.progress) opt.progress->phase_start(p, k, static_cast<int>(m.phases.size()));
+    const auto phase_wall0 = Clock::now();
+    auto last_update = phase_wall0;
+    int64_t last_steps = 0;
+    int64_t i = 0;
+    for (; i < n_steps; ++i) {
+      step(m, s, opt.profile);
+      ++total_steps;
+      if (s.step % sensor_every == 0) {
+        read_sensors();
+        if (out) out->append_sensors(s.t, sensor_val.data());
+      }
+      if (s.step % frame_every == 0 || i + 1 == n_steps) {
+        for (int n = 0; n < m.nodes.size(); ++n) max_defl = std::max(max_defl, (s.x[n] - x_start[n]).dot(dir_imp));
+        if (out) out->append_frame(s);
+        if (!watch()) {
+          stop = true;
+          ++i;
+          break;
+        }
+        if (p.type == PhaseType::kEquilibrium && p.residual_tol > 0 && wmax > 0) {
+          double fmax = 0;
+          for (int n = 0; n < m.nodes.size(); ++n)
+            if (s.inv_mass[n] > 0) fmax = std::max(fmax, s.f[n].norm());
+          residual = fmax / wmax;
+          if (residual < p.residual_tol) {
+            ++i;
+            break;
+          }
+        }
+      }
+      if ((s.step & 1023) == 0 && opt.progress) {
+        const auto now = Clock::now();
+        const double since = std::chrono::duration<double>(now - last_update).count();
+        if (since > 0.2) {
+          opt.progress->update(p, s.t - t_start, (i - last_steps) / since,
+                               std::chrono::duration<double>(now - wall0).count());
+          last_update = now;
+          last_steps = i;
+        }
+      }
+      if (opt.max_steps >= 0 && total_steps >= opt.max_steps) {
+        stop = true;
+        ++i;
+        r.message = "stopped after max_steps = " + std::to_string(opt.max_steps);
+        break;
+      }
+    }
+    const double phase_wall = std::chrono::duration<double>(Clock::now() - phase_wall0).count();
+    if (opt.progress) opt.progress->phase_end(p, phase_wall);
+    if (out) out->append_phase(p.name, type_name(p.type), t_start, s.t, i);
+
+    nlohmann::json pj;
+    pj["name"] = p.name;
+    pj["type"] = type_name(p.type);
+    pj["t_start"] = t_start;
+    pj["t_end"] = s.t;
+    pj["steps"] = i;
+    pj["wall_s"] = phase_wall;
+    pj["max_deflection_m"] = max_defl;
+    pj["residual_height_m"] = nullptr;  // needs a barrier description (longitudinal cables)
+    pj["nominal_height_m"] = nullptr;
+    if (m.bodies.size() > 0) {
+      double vb = 0;
+      for (int b = 0; b < m.bodies.size(); ++b) vb = std::max(vb, s.bv[b].norm());
+      pj["boulder_stopped"] = vb < 0.1;  // [m/s]
+      pj["boulder_speed_m_s"] = vb;
+    } else {
+      pj["boulder_stopped"] = nullptr;
+    }
+    if (residual >= 0) pj["residual_rel"] = residual;
+    pj["devices"] = nlohmann::json::object();
+    nlohmann::json sj = nlohmann::json::object();
+    for (int n = 0; n < ns; ++n) sj[m.sensors.name[n]] = {{"max_tension_N", sensor_max[n]}};
+    pj["sensors"] = sj;
+    pj["posts"] = nlohmann::json::object();
+    pj["energy"] = ledger_json(s.energy, w.e0, w.rel());
+    phases.push_back(pj);
+  }
+  if (!r.unstable) watch();
+  r.completed = !stop;
+
+  const double wall = std::chrono::duration<double>(Clock::now() - wall0).count();
+  nlohmann::json& j = r.summary;
+  j["program_version"] = kVersion;
+  j["source_revision"] = kRevision;
+  j["scene"] = m.scene_path;
+  j["status"] = r.unstable ? "unstable" : (r.completed ? "completed" : "stopped");
+  if (!r.message.empty()) j["message"] = r.message;
+  j["wall_s"] = wall;
+  j["simulated_s"] = s.t;
+  j["time_factor"] = s.t > 0 ? wall / s.t : 0;
+  j["steps"] = s.step;
+  j["dt"] = dt;
+  j["dt_critical"] = std::isfinite(m.dt_critical) ? nlohmann::json(m.dt_critical) : nlohmann::json(nullptr);
+  j["model"] = {{"nodes", m.nodes.size()}, {"bars", m.bars.size()}, {"cables", m.cables.size()},
+                {"anchors", m.anchors.size()}, {"boulders", m.bodies.size()}, {"sensors", ns}};
+  nlohmann::json eff = nlohmann::json::array();
+  for (const EffectInfo& e : kEffectTable)
+    if (m.has(e.bit)) eff.push_back(e.name);
+  j["effects"] = eff;
+  j["energy"] = ledger_json(s.energy, w.e0, w.rel());
+  j["phases"] = phases;
+  nlohmann::json calls = nlohmann::json::object();
+  for (int st = 0; st < kStageCount; ++st) calls[kStageName[st]] = s.stats.calls[st];
+  j["stage_calls"] = calls;
+  if (opt.profile) {
+    double sum = 0;
+    for (double x : s.stats.seconds) sum += x;
+    nlohmann::json prof = nlohmann::json::object();
+    for (int st = 0; st < kStageCount; ++st)
+      prof[kStageName[st]] = {{"seconds", s.stats.seconds[st]}, {"share", sum > 0 ? s.stats.seconds[st] / sum : 0}};
+    j["profile"] = prof;
+  }
+  if (out) {
+    out->flush();
+    out->close();
+    write_xdmf((dir / "run.xdmf").string(), "run.h5", RunReader((dir / "run.h5").string()));
+    write_json_atomic((dir / "summary.json").string(), j);
+  }
+  return r;
+}
+
+}  // namespace nf

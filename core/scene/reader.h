@@ -1,0 +1,131 @@
+#pragma once
+// Validated reading of a TOML scene. Every lookup goes through a Table, which checks type
+// and range and records the key as known; finish() then reports every key nobody asked
+// for. Errors are collected (not thrown one at a time) so a user sees all of them at once;
+// each names file:line:column, the key path and what was expected.
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <toml++/toml.h>
+
+#include "model/model.h"
+
+
+namespace nf {
+
+// Thrown when a scene is invalid; what() holds every message, one per line.
+struct SceneError : std::runtime_error {
+  explicit SceneError(std::vector<std::string> msgs);
+  std::vector<std::string> messages;
+};
+
+// Allowed interval of a number. Non-finite values are always rejected unless allow_inf.
+struct Range {
+  double lo = -kInf, hi = kInf;
+  bool lo_open = false, hi_open = false;
+  bool allow_inf = false;  // +inf accepted (e.g. "never" thresholds)
+  static Range any() { return {}; }
+  static Range positive() { return {0, kInf, true, false}; }        // > 0
+  static Range non_negative() { return {0, kInf, false, false}; }   // >= 0
+  static Range closed(double a, double b) { return {a, b, false, false}; }
+  static Range open_closed(double a, double b) { return {a, b, true, false}; }
+  std::string describe() const;  // "a number > 0", "a number in [0, 1]"
+  bool contains(double x) const;
+};
+
+class Diagnostics {
+ public:
+  // where: "file:line:col" (or "file" when unknown); key: dotted path; what: the message.
+  void error(const std::string& where, const std::string& key, const std::string& what);
+  bool ok() const { return msgs_.empty(); }
+  const std::vector<std::string>& messages() const { return msgs_; }
+  void throw_if_errors() const;  // throws SceneError when any error was recorded
+
+ private:
+  std::vector<std::string> msgs_;
+  size_t dropped_ = 0;  // messages beyond the cap, summarised in the last line
+};
+
+class Table {
+ public:
+  // t may be null (an absent optional table): every getter then returns its default.
+  Table(const toml::table* t, std::string path, std::string file, Diagnostics* diag);
+
+  bool present() const { return t_ != nullptr; }
+  bool has(std::string_view key) const;
+  const std::string& path() const { return path_; }  // "cable[2]", "solver"
+
+  // Optional values: the default when absent; on a wrong type or range an error is
+  // recorded and the default returned.
+  double number(std::string_view key, double def, Range r = Range::any());
+  int integer(std::string_view key, int def, int lo, int hi);
+  bool boolean(std::string_view key, bool def);
+  std::string string(std::string_view key, const std::string& def);
+  Vec3 vec3(std::string_view key, const Vec3& def, Range r = Range::any());
+  // One of the listed words (error lists them).
+  std::string choice(std::string_view key, const std::string& def,
+                     const std::vector<std::string>& options);
+
+  // Required values: an error (naming this table's position) when absent.
+  double req_number(std::string_view key, Range r = Range::any());
+  int req_integer(std::string_view key, int lo, int hi);
+  std::string req_string(std::string_view key);
+  Vec3 req_vec3(std::string_view key, Range r = Range::any());
+  std::vector<std::string> req_string_list(std::string_view key, size_t min_len = 1);
+
+  // Sub-tables. Absent optional ones give a Table with present() == false.
+  Table table(std::string_view key);
+  // An array of tables ([[key]]); empty when absent. Elements are named "key[i]".
+  std::vector<Table> tables(std::string_view key);
+
+  // Records an error about a key of this table at the key's position (or the table's).
+  void error(std::string_view key, const std::string& what);
+  // Position "file:line:col" of a key (or of the table when the key is absent).
+  std::string where(std::string_view key) const;
+
+  // Reports keys of this table that no getter asked for (with a "did you mean" hint).
+  void finish();
+
+ private:
+  const toml::node* get(std::string_view key);  // marks the key known
+  std::string full(std::string_view key) const;   // "cable[2].diameter"
+
+  const toml::table* t_;
+  std::string path_, file_;
+  Diagnostics* diag_;
+  std::shared_ptr<std::vector<std::string>> known_;  // shared by copies of this Table
+};
+
+// A parsed scene document: owns the TOML tree.
+class SceneDoc {
+ public:
+  // Parses text; a syntax error becomes a SceneError naming file:line:col.
+  static SceneDoc parse(const std::string& text, const std::string& file);
+  // Reads a file (error when missing/unreadable) then parses it.
+  static SceneDoc load(const std::string& path);
+
+  // Applies "key.path=value" overrides (value in TOML syntax; a bare word is taken as a
+  // string). Path segments that are integers index arrays of tables: "phase.1.duration".
+  // Errors (bad syntax, path through a non-table, index out of range) are SceneErrors
+  // whose messages start with "--set key=value:".
+  void apply_override(const std::string& assignment);
+
+  Table root(Diagnostics* diag) const;
+  const std::string& text() const { return text_; }
+  const std::string& file() const { return file_; }
+
+  SceneDoc(SceneDoc&&) noexcept;
+  SceneDoc& operator=(SceneDoc&&) noexcept;
+  ~SceneDoc();
+
+ private:
+  SceneDoc();
+  std::unique_ptr<toml::table> tbl_;
+  std::string text_, file_;
+};
+
+}  // namespace nf

@@ -1,0 +1,25 @@
+#include "step/energy.h"
+
+#include "components/registry.h"
+
+namespace nf {
+
+void sample_energy(const Model& m, State& s) {
+  double kin = 0, grav = 0;
+  for (int i = 0; i < m.nodes.size(); ++i) {
+    kin += 0.5 * m.nodes.mass[i] * s.v[i].squaredNorm();
+    grav -= m.nodes.mass[i] * m.gravity.dot(s.x[i]);
+  }
+  for (int b = 0; b < m.bodies.size(); ++b) {
+    kin += 0.5 * m.bodies.mass[b] * s.bv[b].squaredNorm() + 0.5 * s.bL[b].dot(s.bw[b]);
+    grav -= m.bodies.mass[b] * m.gravity.dot(s.bx[b]);
+  }
+  double el = s.contact_elastic + s.ground_elastic;
+  for (const ComponentKind& k : component_kinds())
+    if (k.elastic_energy && k.count && k.count(m) > 0) el += k.elastic_energy(m, s);
+  s.energy.kinetic = kin;
+  s.energy.gravitational = m.has(kGravity) ? grav : 0;
+  s.energy.elastic = el;
+}
+
+}  // namespace nf

@@ -1,0 +1,61 @@
+#include "step/stable_dt.h"
+
+#include <cmath>
+
+#include "components/registry.h"
+
+namespace nf {
+
+StableStep estimate_stable_step(const Model& m) {
+  const int n = m.nodes.size();
+  std::vector<double> inv_mass(n), omega2(n, 0.0);
+  for (int i = 0; i < n; ++i) inv_mass[i] = m.nodes.mass[i] > 0 ? 1.0 / m.nodes.mass[i] : 0;
+  for (int a = 0; a < m.anchors.size(); ++a)
+    if (!(m.anchors.release_force[a] < kInf)) inv_mass[m.anchors.node[a]] = 0;  // never moves
+
+  for (const ComponentKind& k : component_kinds())
+    if (k.stiffness && k.count && k.count(m) > 0) k.stiffness(m, inv_mass, omega2);
+
+  // Penalty contact: a node touching a boulder or the ground feels k on top of its elements.
+  double zeta = 0, kc = 0;
+  if (m.has(kContact)) {
+    kc = m.contact.stiffness;
+    zeta = m.contact.damping_ratio;
+  }
+  if (m.has(kGround) && m.ground.law.stiffness > kc) {
+    kc = m.ground.law.stiffness;
+    zeta = std::max(zeta, m.ground.law.damping_ratio);
+  }
+  if (kc > 0)
+    for (int i = 0; i < n; ++i) omega2[i] += kc * inv_mass[i];
+
+  StableStep r;
+  for (int i = 0; i < n; ++i)
+    if (omega2[i] > r.omega2) {
+      r.omega2 = omega2[i];
+      r.node = i;
+    }
+  // Rigid bodies on the ground or against the net: their own contact frequency.
+  for (int b = 0; b < m.bodies.size(); ++b)
+    if (kc > 0 && kc / m.bodies.mass[b] > r.omega2) {
+      r.omega2 = kc / m.bodies.mass[b];
+      r.node = -1;
+    }
+  if (r.omega2 > 0) {
+    // The dashpot shortens the stable step: dt = 2/omega (sqrt(1 + z^2) - z).
+    r.dt_critical = 2 / std::sqrt(r.omega2) * (std::sqrt(1 + zeta * zeta) - zeta);
+  }
+  if (r.node >= 0) {
+    for (const ComponentKind& k : component_kinds())
+      if (k.stiffest_at && k.count && k.count(m) > 0) {
+        const std::string d = k.stiffest_at(m, r.node);
+        if (!d.empty()) r.element = d;
+      }
+    if (r.element.empty() && kc > 0) r.element = "contact penalty stiffness";
+  } else if (kc > 0) {
+    r.element = "contact penalty stiffness on a boulder";
+  }
+  return r;
+}
+
+}  // namespace nf

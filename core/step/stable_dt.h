@@ -1,0 +1,21 @@
+#pragma once
+// Critical explicit time step. omega_max^2 of M^-1 K is bounded per node by block
+// Gershgorin on the mass-scaled stiffness (sum over its elements of k/m_i + k/sqrt(m_i m_j),
+// exact for a uniform chain); contact adds its penalty stiffness to every node that can
+// touch a boulder, with the dashpot's reduction of the step. dt_crit = 2 / omega_max.
+#include <string>
+
+#include "model/model.h"
+
+namespace nf {
+
+struct StableStep {
+  double dt_critical = kInf;  // [s]
+  int node = -1;              // node with the largest bound
+  std::string element;        // its stiffest element, described
+  double omega2 = 0;          // [1/s^2] the bound there
+};
+
+StableStep estimate_stable_step(const Model& m);
+
+}  // namespace nf

@@ -1,0 +1,121 @@
+#include "step/step.h"
+
+#include <chrono>
+
+#include "components/anchor.h"
+#include "contact/contact.h"
+
+namespace nf {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// Runs one stage, counting it and, when profiling, timing it.
+template <class F>
+inline void run_stage(State& s, Stage st, bool profile, F&& fn) {
+  ++s.stats.calls[st];
+  if (!profile) {
+    fn();
+    return;
+  }
+  const auto t0 = Clock::now();
+  fn();
+  s.stats.seconds[st] += std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+inline void body_omega(const Model& m, State& s) {
+  for (int b = 0; b < m.bodies.size(); ++b) {
+    const Mat3 R = s.bq[b].toRotationMatrix();
+    s.bw[b] = R * (R.transpose() * s.bL[b]).cwiseQuotient(m.bodies.inertia[b]);
+  }
+}
+
+// v += h a (nodes and bodies).
+inline void kick(const Model& m, State& s, double h) {
+  const int n = m.nodes.size();
+  Vec3* v = s.v.data();
+  const Vec3* f = s.f.data();
+  const double* w = s.inv_mass.data();
+  for (int i = 0; i < n; ++i) v[i] += (h * w[i]) * f[i];
+  if (m.has(kBodies)) {
+    for (int b = 0; b < m.bodies.size(); ++b) {
+      s.bv[b] += (h / m.bodies.mass[b]) * s.bf[b];
+      s.bL[b] += h * s.bt[b];
+    }
+    body_omega(m, s);
+  }
+}
+
+inline void drift(const Model& m, State& s) {
+  const double dt = m.dt;
+  const int n = m.nodes.size();
+  Vec3* x = s.x.data();
+  const Vec3* v = s.v.data();
+  for (int i = 0; i < n; ++i) x[i] += dt * v[i];
+  if (m.has(kBodies)) {
+    for (int b = 0; b < m.bodies.size(); ++b) {
+      s.bx[b] += dt * s.bv[b];
+      const double wn = s.bw[b].norm();
+      if (wn > 0) s.bq[b] = (Quat(Eigen::AngleAxisd(wn * dt, s.bw[b] / wn)) * s.bq[b]).normalized();
+    }
+    body_omega(m, s);  // the half-step angular velocity in the new orientation
+  }
+}
+
+}  // namespace
+
+void compute_forces(const Model& m, State& s, bool profile) {
+  // Gravity doubles as the clearing pass: f = m g (or 0).
+  run_stage(s, kStageGravity, profile, [&] {
+    const int n = m.nodes.size();
+    Vec3* f = s.f.data();
+    if (m.has(kGravity)) {
+      const double* mass = m.nodes.mass.data();
+      for (int i = 0; i < n; ++i) f[i] = mass[i] * m.gravity;
+      for (int b = 0; b < m.bodies.size(); ++b) s.bf[b] = m.bodies.mass[b] * m.gravity;
+    } else {
+      for (int i = 0; i < n; ++i) f[i].setZero();
+      for (int b = 0; b < m.bodies.size(); ++b) s.bf[b].setZero();
+    }
+    for (int b = 0; b < m.bodies.size(); ++b) s.bt[b].setZero();
+  });
+  run_stage(s, kStageComponents, profile, [&] {
+    for (auto* fn : m.force_kernels) fn(m, s);
+  });
+  if (m.has(kContact)) run_stage(s, kStageContact, profile, [&] { contact::boulder_stage(m, s); });
+  if (m.has(kGround)) run_stage(s, kStageGround, profile, [&] { contact::ground_stage(m, s); });
+  if (m.has(kDamping) && s.damping > 0)
+    run_stage(s, kStageDamping, profile, [&] {
+      // Mass-proportional damping f = -alpha m v, with the half-step velocity.
+      const double a = s.damping;
+      double p = 0;  // [W] dissipated power
+      for (int i = 0; i < m.nodes.size(); ++i) {
+        if (s.inv_mass[i] == 0) continue;
+        const double c = a * m.nodes.mass[i];
+        s.f[i] -= c * s.v[i];
+        p += c * s.v[i].squaredNorm();
+      }
+      for (int b = 0; b < m.bodies.size(); ++b) {
+        s.bf[b] -= a * m.bodies.mass[b] * s.bv[b];
+        s.bt[b] -= a * s.bL[b];
+        p += a * (m.bodies.mass[b] * s.bv[b].squaredNorm() + s.bL[b].dot(s.bw[b]));
+      }
+      s.energy.damping += p * m.dt;
+    });
+  if (m.anchors.size() > 0) run_stage(s, kStageAnchors, profile, [&] { anchor::stage(m, s); });
+}
+
+void step(const Model& m, State& s, bool profile) {
+  run_stage(s, kStageIntegrate, profile, [&] {
+    kick(m, s, 0.5 * m.dt);
+    drift(m, s);
+  });
+  compute_forces(m, s, profile);
+  run_stage(s, kStageIntegrate, profile, [&] { kick(m, s, 0.5 * m.dt); });
+  --s.stats.calls[kStageIntegrate];  // one integration per step, in two halves
+  ++s.step;
+  s.t = static_cast<double>(s.step) * m.dt;  // no drift from summing dt
+}
+
+}  // namespace nf

@@ -1,0 +1,545 @@
+// run.h5 / run.xdmf / summary.json I/O: exact round trips, empty kinds, clear errors on bad
+// files, and a writer killed with SIGKILL still leaving its frames readable (SWMR).
+#include "io/run_file.h"
+
+#include <gtest/gtest.h>
+#include <hdf5.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include "io/json_file.h"
+#include "io/xdmf.h"
+
+namespace nf {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A fresh folder per test, removed afterwards.
+class IoTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() /
+           ("nf_io_" + std::to_string(::getpid()) + "_" + info->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string file(const std::string& name) const { return (dir_ / name).string(); }
+  fs::path dir_;
+};
+
+// 4 nodes on a line, 3 bars in one cable, 2 anchors, a sphere and a tetrahedron, 2 sensors.
+Model small_model() {
+  Model m;
+  m.scene_path = "templates/scenes/small.toml";
+  m.scene_text = "[scene]\nname = \"small\"\n# unicode: \xc3\xa9\n";
+  m.dt = 2e-5;
+  m.output.frame_rate = 500;
+  m.output.force_rate = 10000;
+  for (int i = 0; i < 4; ++i) {
+    m.nodes.mass.push_back(1.5 + i);
+    m.nodes.x0.push_back(Vec3(i, 0, 0));
+    m.nodes.name.push_back("cable[" + std::to_string(i) + "]");
+  }
+  for (int i = 0; i < 3; ++i) {
+    m.bars.n0.push_back(i);
+    m.bars.n1.push_back(i + 1);
+    m.bars.rest_len.push_back(0.999 + 1e-4 * i);
+    m.bars.ea.push_back(1e7);
+    m.bars.cable.push_back(0);
+  }
+  CableInfo c;
+  c.name = "top_rope";
+  c.n_bars = 3;
+  c.nodes = {0, 1, 2, 3};
+  m.cables.push_back(c);
+  m.anchors.node = {0, 3};
+  m.anchors.release_force = {kInf, 5e4};
+  m.anchors.name = {"left", "right"};
+
+  Shape sphere;
+  sphere.kind = Shape::kSphere;
+  sphere.radius = 0.4;
+  Shape tet;
+  tet.kind = Shape::kPolyhedron;
+  tet.radius = 0;
+  tet.vertex = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(0, 0, 1)};
+  tet.face = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
+  for (const Shape* s : {&sphere, &tet}) {
+    m.bodies.mass.push_back(s == &sphere ? 320.0 : 800.0);
+    m.bodies.shape.push_back(*s);
+  }
+  m.bodies.name = {"boulder", "block"};
+  m.sensors.kind = {SensorKind::kBarTension, SensorKind::kAnchorReaction};
+  m.sensors.index = {1, 0};
+  m.sensors.name = {"mid_bar", "left_anchor"};
+  return m;
+}
+
+// make_state lives elsewhere: size the State by hand.
+State sized_state(const Model& m) {
+  State s;
+  s.x.assign(m.nodes.size(), Vec3::Zero());
+  s.v.assign(m.nodes.size(), Vec3::Zero());
+  s.tension.assign(m.bars.size(), 0.0);
+  s.bx.assign(m.bodies.size(), Vec3::Zero());
+  s.bq.assign(m.bodies.size(), Quat::Identity());
+  return s;
+}
+
+// Deterministic contents of frame k, so any process can predict what was written.
+void fill_frame(State& s, int k) {
+  s.t = 2e-3 * k;  // [s]
+  s.phase = k / 10;
+  for (size_t i = 0; i < s.x.size(); ++i)
+    s.x[i] = Vec3(i + 0.1 * k, -0.5 * i + 1e-3 * k, 0.25 * k + 1.0 / 3.0);
+  for (size_t i = 0; i < s.tension.size(); ++i) s.tension[i] = 1000.1 * i + k / 7.0;
+  for (size_t i = 0; i < s.bx.size(); ++i) {
+    s.bx[i] = Vec3(0.01 * k, i, 5.0 - 0.001 * k * k);
+    s.bq[i] = Quat(Eigen::AngleAxisd(0.1 * k + i, Vec3(1, 2, 3).normalized()));
+  }
+}
+
+double sensor_value(int row, int sensor) { return 17.0 * sensor + std::sin(1e-3 * row); }
+
+TEST_F(IoTest, RoundTripIsExact) {
+  const Model m = small_model();
+  const std::string path = file("run.h5");
+  const int nf = 37, ns = 1000;  // sensor rows span several 256-row blocks and a remainder
+  {
+    RunWriter w(path, m, "0.1.0", "abc123def456");
+    State s = sized_state(m);
+    int row = 0;
+    for (int k = 0; k < nf; ++k) {
+      fill_frame(s, k);
+      for (; row < (k + 1) * ns / nf; ++row) {
+        double v[2] = {sensor_value(row, 0), sensor_value(row, 1)};
+        w.append_sensors(1e-4 * row, v);
+      }
+      w.append_frame(s);
+    }
+    EXPECT_EQ(w.n_frames(), nf);
+    w.close();
+    w.close();  // idempotent
+  }
+
+  RunReader r(path);
+  EXPECT_EQ(r.attr("scene_text"), m.scene_text);
+  EXPECT_EQ(r.attr("scene_path"), m.scene_path);
+  EXPECT_EQ(r.attr("program_version"), "0.1.0");
+  EXPECT_EQ(r.attr("source_revision"), "abc123def456");
+  EXPECT_EQ(r.attr_double("dt"), 2e-5);
+  EXPECT_EQ(r.attr_double("frame_rate"), 500.0);
+  EXPECT_EQ(r.attr_double("force_rate"), 10000.0);
+  EXPECT_TRUE(r.has_attr("format_version"));
+  EXPECT_FALSE(r.has_attr("no_such_attr"));
+  EXPECT_THROW(r.attr("no_such_attr"), std::runtime_error);
+
+  ASSERT_EQ(r.n_frames(), nf);
+  ASSERT_EQ(r.n_nodes(), 4);
+  ASSERT_EQ(r.n_bars(), 3);
+  ASSERT_EQ(r.n_bodies(), 2);
+  ASSERT_EQ(r.n_sensors(), 2);
+
+  EXPECT_EQ(r.node_names(), m.nodes.name);
+  EXPECT_EQ(r.node_mass(), m.nodes.mass);
+  auto bn = r.bar_nodes();
+  ASSERT_EQ(bn.size(), 3u);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(bn[i][0], m.bars.n0[i]);
+    EXPECT_EQ(bn[i][1], m.bars.n1[i]);
+  }
+  EXPECT_EQ(r.bar_rest_length(), m.bars.rest_len);
+  EXPECT_EQ(r.bar_cable(), m.bars.cable);
+  EXPECT_EQ(r.cable_names(), std::vector<std::string>{"top_rope"});
+  EXPECT_EQ(r.anchor_nodes(), m.anchors.node);
+  EXPECT_EQ(r.anchor_names(), m.anchors.name);
+  EXPECT_EQ(r.sensor_names(), m.sensors.name);
+
+  auto shapes = r.body_shapes();
+  ASSERT_EQ(shapes.size(), 2u);
+  EXPECT_EQ(shapes[0].name, "boulder");
+  EXPECT_EQ(shapes[0].kind, "sphere");
+  EXPECT_EQ(shapes[0].radius, 0.4);
+  EXPECT_EQ(shapes[0].mass, 320.0);
+  EXPECT_TRUE(shapes[0].vertices.empty());
+  EXPECT_TRUE(shapes[0].faces.empty());
+  EXPECT_EQ(shapes[1].kind, "polyhedron");
+  EXPECT_EQ(shapes[1].vertices, m.bodies.shape[1].vertex);
+  EXPECT_EQ(shapes[1].faces, m.bodies.shape[1].face);
+
+  State s = sized_state(m);
+  std::vector<Vec3> buf;
+  std::vector<float> tbuf;
+  for (int k = 0; k < nf; ++k) {
+    fill_frame(s, k);
+    EXPECT_EQ(r.frame_time(k), s.t);
+    EXPECT_EQ(r.frame_phase(k), s.phase);
+    EXPECT_EQ(r.positions(k), s.x);
+    r.positions(k, buf);
+    EXPECT_EQ(buf, s.x);
+    r.bar_tension(k, tbuf);
+    ASSERT_EQ(tbuf.size(), 3u);
+    for (int i = 0; i < 3; ++i) EXPECT_EQ(tbuf[i], static_cast<float>(s.tension[i]));
+    EXPECT_EQ(r.bar_tension(k), tbuf);
+    EXPECT_EQ(r.body_position(k), s.bx);
+    auto q = r.body_orientation(k);
+    ASSERT_EQ(q.size(), 2u);
+    for (int i = 0; i < 2; ++i) EXPECT_EQ(q[i].coeffs(), s.bq[i].coeffs());
+  }
+  EXPECT_EQ(r.frame_times().size(), static_cast<size_t>(nf));
+  EXPECT_THROW(r.positions(nf), std::out_of_range);
+  EXPECT_THROW(r.frame_time(-1), std::out_of_range);
+
+  ASSERT_EQ(r.n_sensor_samples(), ns);
+  auto st = r.sensor_times();
+  auto s0 = r.sensor_series(0), s1 = r.sensor_series(1);
+  ASSERT_EQ(st.size(), static_cast<size_t>(ns));
+  for (int i = 0; i < ns; ++i) {
+    EXPECT_EQ(st[i], 1e-4 * i);
+    EXPECT_EQ(s0[i], sensor_value(i, 0));
+    EXPECT_EQ(s1[i], sensor_value(i, 1));
+  }
+  EXPECT_THROW(r.sensor_series(2), std::out_of_range);
+
+  EXPECT_EQ(r.dataset_shape("/frames/positions"), (std::vector<int64_t>{nf, 4, 3}));
+  EXPECT_EQ(r.dataset_shape("/frames/body_orientation"), (std::vector<int64_t>{nf, 2, 4}));
+  EXPECT_EQ(r.dataset_shape("/sensors/values"), (std::vector<int64_t>{ns, 2}));
+}
+
+TEST_F(IoTest, SensorsWithoutFramesAreWrittenOnClose) {
+  const Model m = small_model();
+  const std::string path = file("run.h5");
+  {
+    RunWriter w(path, m, "v", "r");
+    for (int i = 0; i < 300; ++i) {  // one full block plus a partial one
+      double v[2] = {1.0 * i, -1.0 * i};
+      w.append_sensors(i * 1e-4, v);
+    }
+  }  // destructor closes
+  RunReader r(path);
+  EXPECT_EQ(r.n_frames(), 0);
+  ASSERT_EQ(r.n_sensor_samples(), 300);
+  EXPECT_EQ(r.sensor_series(1)[299], -299.0);
+}
+
+TEST_F(IoTest, WrongStateSizeIsAnError) {
+  const Model m = small_model();
+  RunWriter w(file("run.h5"), m, "v", "r");
+  State s = sized_state(m);
+  s.tension.pop_back();
+  try {
+    w.append_frame(s);
+    FAIL() << "expected an error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("tension"), std::string::npos) << e.what();
+  }
+  w.close();
+  EXPECT_THROW(w.append_frame(sized_state(m)), std::runtime_error);
+}
+
+TEST_F(IoTest, ModelWithoutBarsBodiesOrSensors) {
+  Model m;
+  m.nodes.mass = {1.0, 2.0};
+  m.nodes.x0 = {Vec3::Zero(), Vec3::UnitX()};
+  m.nodes.name = {"a", "b"};
+  const std::string path = file("run.h5");
+  {
+    RunWriter w(path, m, "v", "r");
+    State s = sized_state(m);
+    for (int k = 0; k < 5; ++k) {
+      fill_frame(s, k);
+      w.append_sensors(k * 1e-4, nullptr);
+      w.append_frame(s);
+      w.append_phase("settle", "equilibrium", 0, 1, 10);
+    }
+  }
+  RunReader r(path);
+  EXPECT_EQ(r.n_frames(), 5);
+  EXPECT_EQ(r.n_nodes(), 2);
+  EXPECT_EQ(r.n_bars(), 0);
+  EXPECT_EQ(r.n_bodies(), 0);
+  EXPECT_EQ(r.n_sensors(), 0);
+  EXPECT_TRUE(r.bar_nodes().empty());
+  EXPECT_TRUE(r.bar_cable().empty());
+  EXPECT_TRUE(r.cable_names().empty());
+  EXPECT_TRUE(r.anchor_nodes().empty());
+  EXPECT_TRUE(r.body_shapes().empty());
+  EXPECT_TRUE(r.sensor_names().empty());
+  EXPECT_EQ(r.n_sensor_samples(), 5);
+  EXPECT_EQ(r.sensor_times()[4], 4e-4);
+  State s = sized_state(m);
+  fill_frame(s, 3);
+  EXPECT_EQ(r.positions(3), s.x);
+  EXPECT_TRUE(r.bar_tension(3).empty());
+  EXPECT_TRUE(r.body_position(3).empty());
+  EXPECT_TRUE(r.body_orientation(3).empty());
+  EXPECT_EQ(r.phases().size(), 5u);
+  EXPECT_EQ(r.dataset_shape("/frames/bar_tension"), (std::vector<int64_t>{5, 0}));
+
+  write_xdmf(file("run.xdmf"), "run.h5", r);
+  std::ifstream in(file("run.xdmf"));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  EXPECT_NE(ss.str().find("Polyvertex"), std::string::npos);
+}
+
+TEST_F(IoTest, EmptyModelDoesNotCrash) {
+  const Model m;
+  const std::string path = file("run.h5");
+  {
+    RunWriter w(path, m, "v", "r");
+    State s;
+    w.append_frame(s);
+    w.append_frame(s);
+    w.flush();
+  }
+  RunReader r(path);
+  EXPECT_EQ(r.n_frames(), 2);
+  EXPECT_EQ(r.n_nodes(), 0);
+  EXPECT_TRUE(r.positions(1).empty());
+  EXPECT_TRUE(r.node_names().empty());
+  write_xdmf(file("run.xdmf"), "run.h5", r);
+}
+
+TEST_F(IoTest, PhaseTableRoundTrip) {
+  const Model m = small_model();
+  const std::string path = file("run.h5");
+  const std::string long_name(100, 'x');
+  {
+    RunWriter w(path, m, "v", "r");
+    w.append_phase("settle", "equilibrium", 0.0, 0.75, 37500);
+    w.append_phase("impact_1", "dynamic", 0.75, 1.5, 37500);
+    w.append_phase(long_name, "dynamic", 1.5, 2.0, 1);
+  }
+  RunReader r(path);
+  auto p = r.phases();
+  ASSERT_EQ(p.size(), 3u);
+  EXPECT_EQ(p[0].name, "settle");
+  EXPECT_EQ(p[0].type, "equilibrium");
+  EXPECT_EQ(p[0].t_start, 0.0);
+  EXPECT_EQ(p[0].t_end, 0.75);
+  EXPECT_EQ(p[0].steps, 37500);
+  EXPECT_EQ(p[1].name, "impact_1");
+  EXPECT_EQ(p[1].type, "dynamic");
+  EXPECT_EQ(p[1].t_start, 0.75);
+  EXPECT_EQ(p[1].t_end, 1.5);
+  // Names longer than the 64-byte field are cut, not corrupted.
+  EXPECT_EQ(p[2].name, long_name.substr(0, 63));
+  EXPECT_EQ(p[2].steps, 1);
+}
+
+// Expects f() to throw std::runtime_error whose message contains every piece.
+template <class F>
+void expect_error(F f, const std::vector<std::string>& pieces) {
+  try {
+    f();
+    FAIL() << "expected an error";
+  } catch (const std::runtime_error& e) {
+    for (const auto& p : pieces)
+      EXPECT_NE(std::string(e.what()).find(p), std::string::npos)
+          << "'" << e.what() << "' lacks '" << p << "'";
+  }
+}
+
+TEST_F(IoTest, BadFilesGiveClearErrors) {
+  const std::string missing = file("missing.h5");
+  expect_error([&] { RunReader r(missing); }, {missing, "not found"});
+
+  const std::string junk = file("junk.h5");
+  {
+    std::mt19937 rng(42);
+    std::ofstream out(junk, std::ios::binary);
+    for (int i = 0; i < 4096; ++i) out.put(static_cast<char>(rng() & 0xff));
+  }
+  expect_error([&] { RunReader r(junk); }, {junk, "not an HDF5 file"});
+
+  // A valid signature with the rest cut off.
+  const std::string good = file("good.h5"), cut = file("cut.h5");
+  { RunWriter w(good, small_model(), "v", "r"); }
+  {
+    std::ifstream in(good, std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), {});
+    std::ofstream out(cut, std::ios::binary);
+    out.write(bytes.data(), 200);
+  }
+  expect_error([&] { RunReader r(cut); }, {cut});
+
+  // An HDF5 file that is not a run.
+  const std::string other = file("other.h5");
+  {
+    hid_t f = H5Fcreate(other.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    hid_t g = H5Gcreate2(f, "/frames", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    H5Gclose(g);
+    H5Fclose(f);
+  }
+  expect_error([&] { RunReader r(other); }, {other, "missing dataset /frames/"});
+
+  // Writing into a folder that does not exist names the file.
+  const std::string nowhere = file("no/such/dir/run.h5");
+  expect_error([&] { RunWriter w(nowhere, small_model(), "v", "r"); }, {nowhere, "create"});
+}
+
+// A child appends frames forever; SIGKILL it; every frame it reported must be readable.
+TEST_F(IoTest, SurvivesSigkill) {
+  const Model m = small_model();
+  const std::string path = file("run.h5");
+  int fds[2];
+  ASSERT_EQ(::pipe(fds), 0);
+  pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    ::close(fds[0]);
+    try {
+      RunWriter w(path, m, "v", "r");
+      State s = sized_state(m);
+      for (int k = 0;; ++k) {
+        fill_frame(s, k);
+        for (int j = 0; j < 20; ++j) {
+          double v[2] = {sensor_value(20 * k + j, 0), sensor_value(20 * k + j, 1)};
+          w.append_sensors(1e-4 * (20 * k + j), v);
+        }
+        w.append_frame(s);
+        int count = k + 1;
+        if (::write(fds[1], &count, sizeof count) != sizeof count) ::_exit(3);
+      }
+    } catch (...) {
+      ::_exit(2);
+    }
+  }
+  ::close(fds[1]);
+  int count = 0;
+  while (count < 20) {
+    ssize_t n = ::read(fds[0], &count, sizeof count);
+    if (n != sizeof count) break;
+  }
+  ASSERT_GE(count, 20) << "child stopped early";
+
+  // While the writer still runs, a SWMR reader already sees the flushed frames.
+  {
+    RunReader live(path);
+    EXPECT_GE(live.n_frames(), 20);
+    State s = sized_state(m);
+    fill_frame(s, 19);
+    EXPECT_EQ(live.positions(19), s.x);
+    int before = live.n_frames();
+    while (count < before + 5) {
+      if (::read(fds[0], &count, sizeof count) != sizeof count) break;
+    }
+    live.refresh();
+    EXPECT_GE(live.n_frames(), before + 5);
+  }
+
+  ASSERT_EQ(::kill(pid, SIGKILL), 0);
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL) << "status " << status;
+  ::close(fds[0]);
+
+  RunReader r(path);
+  ASSERT_GE(r.n_frames(), 20);
+  ASSERT_GE(r.n_frames(), count);
+  State s = sized_state(m);
+  for (int k : {0, 19, count - 1}) {
+    fill_frame(s, k);
+    EXPECT_EQ(r.positions(k), s.x) << "frame " << k;
+    EXPECT_EQ(r.frame_time(k), s.t);
+    EXPECT_EQ(r.body_position(k), s.bx);
+  }
+  EXPECT_EQ(r.node_names(), m.nodes.name);
+  EXPECT_EQ(r.attr("program_version"), "v");
+  // Sensor rows go out with each frame, so at least 20 per reported frame survive.
+  ASSERT_GE(r.n_sensor_samples(), 20 * count);
+  EXPECT_EQ(r.sensor_series(1)[20 * 19 + 7], sensor_value(20 * 19 + 7, 1));
+  // The killed run's folder still gets its XDMF index.
+  write_xdmf(file("run.xdmf"), "run.h5", r);
+  EXPECT_TRUE(fs::exists(file("run.xdmf")));
+}
+
+int count_of(const std::string& text, const std::string& what) {
+  int n = 0;
+  for (size_t p = text.find(what); p != std::string::npos; p = text.find(what, p + 1)) ++n;
+  return n;
+}
+
+TEST_F(IoTest, XdmfIndexesEveryFrame) {
+  const Model m = small_model();
+  const std::string path = file("run.h5");
+  const int nf = 12;
+  {
+    RunWriter w(path, m, "v", "r");
+    State s = sized_state(m);
+    for (int k = 0; k < nf; ++k) {
+      fill_frame(s, k);
+      w.append_frame(s);
+    }
+  }
+  RunReader r(path);
+  const std::string xdmf = file("run.xdmf");
+  write_xdmf(xdmf, "run.h5", r);
+  std::ifstream in(xdmf);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string t = ss.str();
+  EXPECT_EQ(t.rfind("<?xml", 0), 0u);
+  EXPECT_EQ(count_of(t, "<Grid "), nf + 1);  // the temporal collection + one per frame
+  EXPECT_EQ(count_of(t, "</Grid>"), nf + 1);
+  EXPECT_EQ(count_of(t, "<Time "), nf);
+  EXPECT_EQ(count_of(t, "CollectionType=\"Temporal\""), 1);
+  EXPECT_EQ(count_of(t, "TopologyType=\"Polyline\""), nf);
+  EXPECT_EQ(count_of(t, "<Attribute Name=\"tension\""), nf);
+  EXPECT_EQ(count_of(t, "<DataItem"), count_of(t, "</DataItem>"));
+  EXPECT_EQ(count_of(t, "<"), count_of(t, ">"));
+  EXPECT_EQ(count_of(t, "run.h5:/frames/positions"), nf);
+  EXPECT_EQ(count_of(t, dir_.string()), 0);  // relative: the folder can move
+  EXPECT_NE(t.find("Dimensions=\"12 4 3\""), std::string::npos);
+  EXPECT_NE(t.find(">11 0 0 1 1 1 1 4 3<"), std::string::npos);  // last frame's hyperslab
+  EXPECT_NE(t.find("</Xdmf>"), std::string::npos);
+  // Nothing but the target is left in the folder (the temporary file was renamed).
+  int files = 0;
+  for (const auto& e : fs::directory_iterator(dir_)) files += e.is_regular_file();
+  EXPECT_EQ(files, 2);
+}
+
+TEST_F(IoTest, JsonAtomicRoundTrip) {
+  nlohmann::json j = {{"wall_s", 12.5},
+                      {"steps", 150000},
+                      {"phases", {{{"name", "impact"}, {"boulder_stopped", true}}}},
+                      {"energy", {{"balance_error_rel", 1.25e-3}}}};
+  const std::string path = file("summary.json");
+  write_json_atomic(path, j);
+  EXPECT_EQ(read_json(path), j);
+  // Overwrite in place; still a single file.
+  j["wall_s"] = 13.0;
+  write_json_atomic(path, j);
+  EXPECT_EQ(read_json(path), j);
+  int files = 0;
+  for (const auto& e : fs::directory_iterator(dir_)) files += e.is_regular_file();
+  EXPECT_EQ(files, 1);
+  std::ifstream in(path);
+  std::string first, second;
+  std::getline(in, first);
+  std::getline(in, second);
+  EXPECT_EQ(first, "{");
+  EXPECT_EQ(second.rfind("  \"", 0), 0u) << second;  // 2-space indent
+
+  expect_error([&] { read_json(file("none.json")); }, {file("none.json")});
+  {
+    std::ofstream bad(file("bad.json"));
+    bad << "{\"a\": ";
+  }
+  expect_error([&] { read_json(file("bad.json")); }, {file("bad.json"), "invalid JSON"});
+  expect_error([&] { write_json_atomic(file("no/dir/x.json"), j); }, {file("no/dir/x.json")});
+}
+
+}  // namespace
+}  // namespace nf
