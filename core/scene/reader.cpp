@@ -799,8 +799,26 @@ SceneDoc::~SceneDoc() = default;
 SceneDoc SceneDoc::parse(const std::string& text, const std::string& file) {
   if (text.size() > kMaxSceneBytes)
     throw SceneError({too_large(file, std::to_string(text.size()) + " bytes")});
+  const auto syntax_error = [&](const toml::parse_error& e) {
+    const toml::source_region& src = e.source();
+    std::string where = src.path ? *src.path : file;
+    if (src.begin.line > 0)
+      where += ":" + std::to_string(src.begin.line) + ":" + std::to_string(src.begin.column);
+    return SceneError({where + ": syntax error: " +
+                       sanitize(syntax_text(e.description()), false, 300)});
+  };
   if (auto off = scan_depth(text)) {
+    // Garbage often looks deeply nested to the pre-pass; an earlier syntax error in the
+    // text before that point is the more useful report. The prefix is safe to parse: the
+    // pre-pass found it shallow.
     const auto [line, col] = line_col(text, *off);
+    try {
+      (void)toml::parse(std::string_view(text).substr(0, *off), std::string_view(file));
+    } catch (const toml::parse_error& e) {
+      const auto& b = e.source().begin;
+      if (std::pair<size_t, size_t>(b.line, b.column) < std::pair(line, col)) throw syntax_error(e);
+    } catch (const std::exception&) {
+    }
     throw SceneError({file + ":" + std::to_string(line) + ":" + std::to_string(col) +
                       ": syntax error: nesting deeper than " + std::to_string(kMaxDepth) +
                       " levels (tables, dotted keys, arrays and inline tables together)"});
@@ -812,11 +830,7 @@ SceneDoc SceneDoc::parse(const std::string& text, const std::string& file) {
     doc.tbl_ = std::make_unique<toml::table>(
         toml::parse(std::string_view(text), std::string_view(file)));
   } catch (const toml::parse_error& e) {
-    const toml::source_region& src = e.source();
-    std::string where = src.path ? *src.path : file;
-    if (src.begin.line > 0)
-      where += ":" + std::to_string(src.begin.line) + ":" + std::to_string(src.begin.column);
-    throw SceneError({where + ": syntax error: " + sanitize(syntax_text(e.description()), false, 300)});
+    throw syntax_error(e);
   } catch (const std::exception& e) {
     throw SceneError({file + ": cannot parse scene (" + sanitize(e.what(), false, 300) + ")"});
   }
