@@ -5,6 +5,10 @@ add_library(netfall_core
   components/registry.cpp
   components/cable.cpp
   components/cable_grid.cpp
+  components/dissipator.cpp
+  components/post.cpp
+  components/ring_net.cpp
+  components/sliding_cable.cpp
   components/point.cpp
   components/anchor.cpp
   components/boulder.cpp

@@ -125,14 +125,14 @@ void forces(const Model& m, State& s) {
   }
 }
 
-double elastic_energy(const Model& m, const State& s) {
+void energy(const Model& m, const State& s, Ledger& led) {
   const Bars& b = m.bars;
   double e = 0;
   for (int i = 0; i < b.size(); ++i) {
     const double ext = (s.x[b.n1[i]] - s.x[b.n0[i]]).norm() - b.rest_len[i];
     if (ext > 0) e += 0.5 * b.ea[i] / b.rest_len[i] * ext * ext;
   }
-  return e;
+  led.elastic += e;
 }
 
 // Axial stiffness plus the geometric stiffness of the pre-tension, per bar.

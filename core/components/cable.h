@@ -24,7 +24,7 @@ double rest_length_for(double geometric_len, double tension, double ea);
 void build(Table& root, ModelBuilder& b);  // [[cable]]
 int count(const Model& m);
 void forces(const Model& m, State& s);
-double elastic_energy(const Model& m, const State& s);
+void energy(const Model& m, const State& s, Ledger& e);
 void stiffness(const Model& m, const std::vector<double>& inv_mass, std::vector<double>& omega2);
 std::string stiffest_at(const Model& m, int node);
 

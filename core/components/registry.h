@@ -17,10 +17,18 @@ struct ComponentKind {
   void (*build)(Table& root, ModelBuilder& b);
   // Number of elements of this kind in a Model (0: the kind never runs).
   int (*count)(const Model& m);
+  // Sizes and fills this kind's part of State (nullptr: nothing of its own).
+  void (*init_state)(const Model& m, State& s);
   // Internal forces into s.f (and s.bf/s.bt); nullptr when the kind has none.
   void (*forces)(const Model& m, State& s);
-  // Stored elastic energy [J]; nullptr when none.
-  double (*elastic_energy)(const Model& m, const State& s);
+  // Kinds with their own degrees of freedom (rigid posts): velocity update by h [s],
+  // position update by dt (placing their attached nodes), and the collection of the
+  // forces on their attached nodes after every force stage. nullptr when none.
+  void (*kick)(const Model& m, State& s, double h);
+  void (*drift)(const Model& m, State& s);
+  void (*gather)(const Model& m, State& s);
+  // Adds its kinetic, gravitational and elastic energy [J] to the ledger sample.
+  void (*energy)(const Model& m, const State& s, Ledger& e);
   // Adds to each node's bound on omega^2 [1/s^2] for the stable time step (block
   // Gershgorin: sum of k/m_i + k/sqrt(m_i m_j) over its elements); nullptr when none.
   void (*stiffness)(const Model& m, const std::vector<double>& inv_mass,
@@ -31,5 +39,9 @@ struct ComponentKind {
 
 // Registry in build order (points before the cables that use them, ...).
 const std::vector<ComponentKind>& component_kinds();
+
+// The kinds of a Model that take part in each hook (filled by the builder, in registry
+// order), so the step loop walks short lists of function pointers.
+void collect_kernels(Model& m);
 
 }  // namespace nf

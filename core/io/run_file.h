@@ -7,7 +7,8 @@
 //
 // Layout (n_f frames, n_s sensor samples; all lengths [m], times [s], forces [N]):
 //   /                      attrs scene_text, scene_path, program_version, source_revision
-//                          (strings), dt [s], frame_rate [Hz], force_rate [Hz] (float64)
+//                          (strings), dt [s], frame_rate [Hz], force_rate [Hz] (float64),
+//                          format_version (int32, 1)
 //   /topology/node_names   (n_node) string        /topology/node_mass      (n_node) f64 [kg]
 //   /topology/bar_nodes    (n_bar, 2) i32         /topology/bar_rest_length (n_bar) f64 [m]
 //   /topology/bar_cable    (n_bar) i32            /topology/cable_names    (n_cable) string
@@ -23,6 +24,9 @@
 //   /phases (n_phase) compound {name char[64], type char[16], t_start f64 [s], t_end f64 [s],
 //           steps i64}
 // Empty kinds keep their datasets with a zero dimension (e.g. bar_tension (n_f, 0)).
+// Strings are variable-length UTF-8. /frames/* and /sensors/{time,values} are chunked with an
+// unlimited first dimension. A run killed mid-write opens with SWMR read (h5dump needs
+// `h5clear -s run.h5` first).
 #include <array>
 #include <cstdint>
 #include <memory>

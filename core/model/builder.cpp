@@ -107,8 +107,7 @@ Model build_model(const SceneDoc& doc) {
     if (!on_bar[i]) m.contact_set.lone_node.push_back(i);
 
   decide_effects(m, off);
-  for (const ComponentKind& k : component_kinds())
-    if (k.forces && k.count && k.count(m) > 0) m.force_kernels.push_back(k.forces);
+  collect_kernels(m);
 
   const StableStep st = estimate_stable_step(m);
   m.dt_critical = st.dt_critical;

@@ -2,21 +2,19 @@
 // Model: everything the builder compiles from a scene and that never changes during a run
 // (topology, rest lengths, stiffnesses, laws, flags, dt). Flat arrays per component kind,
 // indexed by int; names live in cold tables beside them. Stages read `const Model&`.
-#include <Eigen/Core>
-#include <Eigen/Geometry>
 #include <cstdint>
-#include <limits>
 #include <string>
 #include <vector>
+
+#include "components/dissipator_data.h"
+#include "components/post_data.h"
+#include "components/ring_net_data.h"
+#include "components/sliding_cable_data.h"
+#include "model/types.h"
 
 namespace nf {
 
 struct State;
-using Vec3 = Eigen::Vector3d;
-using Mat3 = Eigen::Matrix3d;
-using Quat = Eigen::Quaterniond;
-
-inline constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // Effects a scene can have. The builder sets the bit only when the scene has work for it
 // (and the scene did not switch it off); the step loop runs a stage only when its bit is set.
@@ -28,6 +26,12 @@ enum Effect : uint32_t {
   kGround = 1u << 4,           // ground plane
   kAnchorRelease = 1u << 5,    // anchors that let go above a force
   kBodies = 1u << 6,           // rigid bodies present (boulders)
+  kSliding = 1u << 7,          // cables sliding through net, shackles and post heads
+  kSlidingFriction = 1u << 8,  // capstan friction where cables slide
+  kPlasticity = 1u << 9,       // elastoplastic ring linkages (irreversible net deformation)
+  kBrakes = 1u << 10,          // energy dissipating devices
+  kRupture = 1u << 11,         // ring rupture at the ultimate perimeter tension
+  kPosts = 1u << 12,           // rigid posts
 };
 struct EffectInfo {
   Effect bit;
@@ -36,7 +40,9 @@ struct EffectInfo {
 inline constexpr EffectInfo kEffectTable[] = {
     {kGravity, "gravity"},       {kDamping, "damping"}, {kContact, "contact"},
     {kContactFriction, "contact_friction"}, {kGround, "ground"},
-    {kAnchorRelease, "anchor_release"},
+    {kAnchorRelease, "anchor_release"}, {kSliding, "sliding"},
+    {kSlidingFriction, "sliding_friction"}, {kPlasticity, "plasticity"}, {kBrakes, "brakes"},
+    {kRupture, "rupture"},
 };
 
 // Point masses, 3 DOF each.
@@ -159,12 +165,17 @@ struct Model {
   ContactLaw contact;
   ContactSet contact_set;
   Ground ground;
+  Dissipators dissipators;
+  Posts posts;
+  RingNets rings;
+  SlidingCables sliding;
   Sensors sensors;
   std::vector<Phase> phases;
   Output output;
 
-  // Force kernels of the component kinds present, in registry order (one call per kind).
-  std::vector<void (*)(const Model&, State&)> force_kernels;
+  // Kernels of the component kinds present, in registry order (one call per kind).
+  std::vector<void (*)(const Model&, State&)> force_kernels, drift_kernels, gather_kernels;
+  std::vector<void (*)(const Model&, State&, double)> kick_kernels;
 
   bool has(Effect e) const { return (effects & e) != 0; }
 };

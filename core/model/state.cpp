@@ -1,5 +1,7 @@
 #include "model/state.h"
 
+#include "components/registry.h"
+
 namespace nf {
 
 State make_state(const Model& m) {
@@ -36,6 +38,8 @@ State make_state(const Model& m) {
   for (const Shape& sh : m.bodies.shape)
     ground_slots += sh.kind == Shape::kSphere ? 1 : sh.vertex.size();
   s.ground_u.assign(ground_slots, Vec3::Zero());
+  for (const ComponentKind& k : component_kinds())
+    if (k.init_state && k.count && k.count(m) > 0) k.init_state(m, s);
   return s;
 }
 

@@ -35,10 +35,13 @@ struct Ledger {
   double damping = 0;        // dissipated by mass-proportional damping
   double contact_damping = 0;  // dissipated by the normal dashpots
   double friction = 0;       // dissipated by contact and ground friction (slip work)
-  double total() const {
-    return kinetic + gravitational + elastic + damping + contact_damping + friction;
+  double brakes = 0;         // dissipated by energy dissipating devices (plastic work)
+  double net_plastic = 0;    // dissipated by plasticity of the net (ring linkages)
+  double sliding = 0;        // dissipated by friction of cables sliding through points
+  double dissipated() const {
+    return damping + contact_damping + friction + brakes + net_plastic + sliding;
   }
-  double dissipated() const { return damping + contact_damping + friction; }
+  double total() const { return kinetic + gravitational + elastic + dissipated(); }
 };
 
 struct State {
@@ -73,6 +76,12 @@ struct State {
   int n_contacts = 0;                // active boulder contacts this step
   double contact_elastic = 0;        // [J] penalty springs of the current boulder contacts
   double ground_elastic = 0;         // [J] penalty springs of the current ground contacts
+
+  // Component kinds' own state (see their data headers).
+  DissipatorState dissipator;
+  PostState post;
+  RingNetState ring;
+  SlidingCableState slide;
 
   double damping = 0;  // [1/s] current mass-proportional damping coefficient (phase)
   int phase = 0;       // index of the running phase

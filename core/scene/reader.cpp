@@ -809,14 +809,16 @@ SceneDoc SceneDoc::parse(const std::string& text, const std::string& file) {
   };
   if (auto off = scan_depth(text)) {
     // Garbage often looks deeply nested to the pre-pass; an earlier syntax error in the
-    // text before that point is the more useful report. The prefix is safe to parse: the
-    // pre-pass found it shallow.
+    // text before that point is the more useful report. The prefix is safe to parse (the
+    // pre-pass found it shallow); it ends abruptly, so an error at its last character is
+    // that cut, not a real one.
     const auto [line, col] = line_col(text, *off);
+    const auto last = line_col(text, *off > 0 ? *off - 1 : 0);
     try {
       (void)toml::parse(std::string_view(text).substr(0, *off), std::string_view(file));
     } catch (const toml::parse_error& e) {
       const auto& b = e.source().begin;
-      if (std::pair<size_t, size_t>(b.line, b.column) < std::pair(line, col)) throw syntax_error(e);
+      if (std::pair<size_t, size_t>(b.line, b.column) < last) throw syntax_error(e);
     } catch (const std::exception&) {
     }
     throw SceneError({file + ":" + std::to_string(line) + ":" + std::to_string(col) +
@@ -874,6 +876,7 @@ void SceneDoc::apply_override(const std::string& assignment) {
   const auto fail = [&](const std::string& why) {
     throw SceneError({"--set " + sanitize(assignment, false, 200) + ": " + why});
   };
+  if (!tbl_) fail("no scene is loaded");
   const char* form = "expected the form key=value (e.g. --set solver.dt=2e-5)";
   const size_t eq = assignment.find('=');
   if (eq == std::string::npos) fail(std::string("no '=' found; ") + form);

@@ -14,12 +14,11 @@ void sample_energy(const Model& m, State& s) {
     kin += 0.5 * m.bodies.mass[b] * s.bv[b].squaredNorm() + 0.5 * s.bL[b].dot(s.bw[b]);
     grav -= m.bodies.mass[b] * m.gravity.dot(s.bx[b]);
   }
-  double el = s.contact_elastic + s.ground_elastic;
-  for (const ComponentKind& k : component_kinds())
-    if (k.elastic_energy && k.count && k.count(m) > 0) el += k.elastic_energy(m, s);
   s.energy.kinetic = kin;
   s.energy.gravitational = m.has(kGravity) ? grav : 0;
-  s.energy.elastic = el;
+  s.energy.elastic = s.contact_elastic + s.ground_elastic;
+  for (const ComponentKind& k : component_kinds())
+    if (k.energy && k.count && k.count(m) > 0) k.energy(m, s, s.energy);
 }
 
 }  // namespace nf

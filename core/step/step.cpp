@@ -45,6 +45,7 @@ inline void kick(const Model& m, State& s, double h) {
     }
     body_omega(m, s);
   }
+  for (auto* fn : m.kick_kernels) fn(m, s, h);
 }
 
 inline void drift(const Model& m, State& s) {
@@ -61,6 +62,7 @@ inline void drift(const Model& m, State& s) {
     }
     body_omega(m, s);  // the half-step angular velocity in the new orientation
   }
+  for (auto* fn : m.drift_kernels) fn(m, s);
 }
 
 }  // namespace
@@ -102,6 +104,11 @@ void compute_forces(const Model& m, State& s, bool profile) {
         p += a * (m.bodies.mass[b] * s.bv[b].squaredNorm() + s.bL[b].dot(s.bw[b]));
       }
       s.energy.damping += p * m.dt;
+    });
+  // Kinds with their own degrees of freedom collect the forces on their attached nodes.
+  if (!m.gather_kernels.empty())
+    run_stage(s, kStageComponents, profile, [&] {
+      for (auto* fn : m.gather_kernels) fn(m, s);
     });
   if (m.anchors.size() > 0) run_stage(s, kStageAnchors, profile, [&] { anchor::stage(m, s); });
 }

@@ -1,0 +1,31 @@
+#pragma once
+// Data of the energy dissipating devices (brakes): Model part and State part.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "model/types.h"
+
+namespace nf {
+
+// Elastoplastic bars with linear kinematic hardening, tension only.
+struct Dissipators {
+  std::vector<int> n0, n1;         // (n_dev) end nodes
+  std::vector<double> rest_len;    // (n_dev) [m] unstretched length of the device's bar
+  std::vector<double> k1;          // (n_dev) [N/m] elastic stiffness (loading and unloading)
+  std::vector<double> fy;          // (n_dev) [N] activation force
+  std::vector<double> k2;          // (n_dev) [N/m] post-activation tangent (< 0: softening)
+  std::vector<double> stroke;      // (n_dev) [m] plastic elongation available (kInf: no end)
+  std::vector<double> k3;          // (n_dev) [N/m] blockage stiffness after the stroke
+  std::vector<uint8_t> exhausts;   // (n_dev) 1: no resistance after the stroke instead of K3
+  std::vector<std::string> name;   // (n_dev) cold
+  int size() const { return static_cast<int>(n0.size()); }
+};
+
+struct DissipatorState {
+  std::vector<double> plastic;     // (n_dev) [m] plastic elongation
+  std::vector<double> force;       // (n_dev) [N] of the last evaluation
+  std::vector<uint8_t> broken;     // (n_dev) 1 once exhausted (no resistance)
+};
+
+}  // namespace nf

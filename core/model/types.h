@@ -1,0 +1,15 @@
+#pragma once
+// Basic types shared by Model, State and the component data headers.
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <limits>
+
+namespace nf {
+
+using Vec3 = Eigen::Vector3d;
+using Mat3 = Eigen::Matrix3d;
+using Quat = Eigen::Quaterniond;
+
+inline constexpr double kInf = std::numeric_limits<double>::infinity();
+
+}  // namespace nf
