@@ -1,8 +1,24 @@
 #pragma once
 // Rigid posts: base free, hinged or fixed; cables attach at named points; axial compression against the Euler load P_cr = pi^2 E I / L^2.
+// Formulation and scene keys: the design note at the top of post.cpp.
+#include <nlohmann/json.hpp>
+#include <string>
+
 #include "components/registry.h"
 
 namespace nf::post {
+
+// Section properties of a hollow circular tube (outer diameter D, wall t, all SI).
+struct Section {
+  double area = 0;           // [m^2] pi/4 (D^2 - (D - 2t)^2)
+  double second_moment = 0;  // [m^4] pi/64 (D^4 - (D - 2t)^4)
+};
+Section tube_section(double outer_diameter, double wall);
+// Euler buckling load [N] of a pinned-pinned column: pi^2 E I / L^2.
+double euler_load(double youngs, double second_moment, double length);
+
+// Index of the post named `name`, or -1 (cold: for measures and tests).
+int find(const Model& m, const std::string& name);
 
 void build(Table& root, ModelBuilder& b);  // [[post]]
 int count(const Model& m);
@@ -11,5 +27,13 @@ void kick(const Model& m, State& s, double h);
 void drift(const Model& m, State& s);
 void gather(const Model& m, State& s);
 void energy(const Model& m, const State& s, Ledger& e);
+
+// For summary.json: {post name: {max_compression_N, P_cr_N, utilisation, buckling}} with
+// the largest compression of the whole run (buckling: max_compression_N > P_cr_N).
+nlohmann::json measures(const Model& m, const State& s);
+// The same with the largest compression since the last begin_phase() (per-phase summary).
+nlohmann::json phase_measures(const Model& m, const State& s);
+// Resets the per-phase maximum (call when a phase starts).
+void begin_phase(State& s);
 
 }  // namespace nf::post

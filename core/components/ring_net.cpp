@@ -1,12 +1,504 @@
 #include "components/ring_net.h"
 
-// Placeholder until the model lands: no scene table, no elements.
-namespace nf::ring_net {
-void build(Table&, ModelBuilder&) {}
-int count(const Model&) { return 0; }
-void init_state(const Model&, State&) {}
-void forces(const Model&, State&) {}
-void stiffness(const Model&, const std::vector<double>&, std::vector<double>&) {}
-std::string stiffest_at(const Model&, int) { return ""; }
-void energy(const Model&, const State&, Ledger&) {}
-}  // namespace nf::ring_net
+// Design note.
+//
+// Geometry. A ring of diameter D is represented by its 4 contact points with its
+// neighbours, at 45 degrees (SW, SE, NE, NW) on a circle of radius D/2: a square of side
+// D/sqrt(2) whose diagonals are D. In alternated rows (in-row spacing D sqrt(2), row
+// spacing D/sqrt(2), odd rows shifted by D/sqrt(2)) the NE point of a ring is the SW point
+// of a ring of the next row, and so on: the rings are the black cells of a checkerboard
+// and all contact points lie on one square lattice of pitch D/sqrt(2). Node [i, j] of the
+// lattice is named "<net>[i,j]" (one name per node, shared or not, no alias rule to learn);
+// ring c of row r is the cell with SW corner [2c + r%2, r].
+//
+// Linkages. Sides and diagonals (their rest length is the initial distance) carry the
+// ring's resistance to changing shape (wire bending), in tension and compression; the
+// perimeter is the wire itself: its length is the sum of the 4 side distances (the polygon
+// of the contact points), its rest length the wire length pi D, so it is slack (2 sqrt(2) D
+// < pi D) until the ring is stretched into a polygon as long as its wire: the
+// bending-to-tension transition. Its tension T acts along every side on the side's end
+// nodes (a frictionless loop). All 7 laws are 1D elastoplastic with linear kinematic
+// hardening; the perimeter is tension only and by default elastic, stiffness E A_b / (pi D)
+// with A_b = windings pi d_w^2 / 4.
+//
+// Ring tension and rupture. The wire tension of a strand between two contact points is the
+// perimeter tension plus the force of the side linkage spanning the same strand (the side
+// is part of the same wire: it carries its share of the load during bending, and the two
+// act on the same nodes along the same line). The ring tension is T + the largest side
+// force; it is what is compared with the ultimate tension, so that in 2-point traction
+// (force = 2 x strand tension) the ring breaks at 2 T_ult, as tests define T_ult. With T
+// alone the bending force would add to the rupture load (2 T_ult + the flattening force).
+// A broken ring carries nothing; the elastic energy it held goes to the ledger's
+// net_plastic term (which holds the plastic work of the linkages and this rupture energy).
+//
+// Energy. Plastic work per increment is exact for the bilinear law:
+// fy |d ep| + hp (ep_new^2 - ep_old^2) / 2 (the second term is the energy locked in the
+// kinematic hardening, recoverable only by reverse yielding), so elastic (1/2 f^2 / k per
+// linkage) + net_plastic equals the work done on the linkages.
+//
+// Calibration rule (derive()): see ring_net_calibration.md. With T_ref = the ultimate
+// tension (or the bundle at 1854 MPa when there is no rupture) and the slenderness ratio
+// s = (d_w / D) / (2 mm / 275 mm) (bending strength over tensile strength scales as d_w/D):
+//   flattening force  F_flat = kFlatShare s 2 T_ref       (2-point force, end of bending)
+//   side yield        kSideShare F_flat,  diagonal yield kDiagShare F_flat
+//   elastic stiffness yield / (kYieldStrain x rest length), hardening tangent kSideHard k,
+//   kDiagHard k; perimeter elastic, E A_b / (pi D).
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+
+namespace nf {
+
+namespace ring_net {
+
+namespace {
+
+constexpr double kSqrt2 = std::numbers::sqrt2;
+constexpr double kPi = std::numbers::pi;
+
+// Calibration constants (ring_net_calibration.md).
+constexpr double kRefSlenderness = 0.002 / 0.275;  // d_w / D of R275
+constexpr double kFlatShare = 0.08;     // F_flat / (2 T_ult) for R275
+constexpr double kSideShare = 0.40;     // side yield / F_flat
+constexpr double kDiagShare = 0.10;     // diagonal yield / F_flat
+constexpr double kYieldStrain = 0.01;   // elastic limit of sides and diagonals [-]
+constexpr double kSideHard = 0.02;      // side post-yield tangent / elastic stiffness
+constexpr double kDiagHard = 0.002;     // diagonal post-yield tangent / elastic stiffness
+constexpr double kRefStrength = 1854e6; // [Pa] R275's T_ult / bundle area (4 x 2 mm)
+
+// Plastic modulus of a law from its post-yield tangent.
+void set_hp(RingLaw& l) { l.hp = l.k2 > 0 ? l.k * l.k2 / (l.k - l.k2) : 0; }
+
+// Loop order: sides (a, b), then diagonals.
+constexpr int kA[6] = {0, 1, 2, 3, 0, 1};
+constexpr int kB[6] = {1, 2, 3, 0, 2, 3};
+
+// Elastoplastic bar, tension and compression: force [N] at elongation e [m] (from the
+// rest length); updates the plastic elongation ep and adds the plastic work to work.
+inline double bar_law(double e, double& ep, const RingLaw& l, bool plastic, double& work) {
+  double f = l.k * (e - ep);
+  if (!plastic) return f;
+  const double xi = f - l.hp * ep;  // force relative to the back force
+  double dep = 0;
+  if (xi > l.fy) dep = (xi - l.fy) / (l.k + l.hp);
+  else if (xi < -l.fy) dep = (xi + l.fy) / (l.k + l.hp);
+  else return f;
+  const double ep1 = ep + dep;
+  work += l.fy * std::abs(dep) + 0.5 * l.hp * (ep1 * ep1 - ep * ep);
+  ep = ep1;
+  return l.k * (e - ep);
+}
+
+// Tension-only perimeter (forward yielding only): tension [N] at elongation e [m].
+inline double loop_law(double e, double& ep, const RingLaw& l, bool plastic, double& work) {
+  double f = l.k * (e - ep);
+  if (f <= 0) return 0;
+  if (!plastic) return f;
+  const double xi = f - l.hp * ep;
+  if (xi > l.fy) {
+    const double dep = (xi - l.fy) / (l.k + l.hp);
+    const double ep1 = ep + dep;
+    work += l.fy * dep + 0.5 * l.hp * (ep1 * ep1 - ep * ep);
+    ep = ep1;
+    f = l.k * (e - ep);
+  }
+  return f;
+}
+
+// Elastic energy [J] of one intact ring at positions x.
+double ring_elastic(const RingNets& rn, int r, const Vec3* x, const double* ep) {
+  const RingType& t = rn.types[rn.type[r]];
+  const int* q = &rn.node[4 * r];
+  double e = 0, per = 0;
+  for (int k = 0; k < 6; ++k) {
+    const double len = (x[q[kB[k]]] - x[q[kA[k]]]).norm();
+    if (k < 4) per += len;
+    const RingLaw& l = k < 4 ? t.side : t.diagonal;
+    const double f = l.k * (len - rn.rest[6 * r + k] - ep[k]);
+    e += 0.5 * f * f / l.k;
+  }
+  const double tp = t.perimeter.k * (per - t.wire_length - ep[6]);
+  if (tp > 0) e += 0.5 * tp * tp / t.perimeter.k;
+  return e;
+}
+
+// Lattice cell (ci, cj) is a ring of a net of R rows of N rings: its ring (row, col), or
+// false.
+bool cell_ring(int ci, int cj, int R, int N, int& col) {
+  if (cj < 0 || cj >= R) return false;
+  const int s = ci - (cj & 1);
+  if (s < 0 || (s & 1) || s / 2 >= N) return false;
+  col = s / 2;
+  return true;
+}
+
+Range positive_or_inf() { return {0, kInf, true, false, true}; }
+
+// Reads a [[ring_type]]: the bundle is required, the laws default to the calibration rule.
+RingType read_type(Table& t, const std::string& name) {
+  const double d = t.req_number("diameter", Range::open_closed(0, 10));         // [m]
+  const int nw = t.req_integer("windings", 1, 1000);                            // [-]
+  const double dw = t.req_number("wire_diameter", Range::open_closed(0, 0.1));  // [m]
+  const double e = t.number("wire_youngs", 200e9, Range::positive());           // [Pa]
+  const double rho = t.number("density", 7850, Range::positive());              // [kg/m^3]
+  const double tu = t.req_number("ultimate_tension", positive_or_inf());        // [N]
+  RingType r = derive(name, d, nw, dw, e, rho, tu);
+  auto law = [&](const char* what, RingLaw& l, bool stiffness) {
+    const std::string w = what;
+    if (stiffness) l.k = t.number(w + "_stiffness", l.k, Range::positive());  // [N/m]
+    l.fy = t.number(w + "_yield", l.fy, positive_or_inf());                   // [N]
+    l.k2 = t.number(w + "_hardening", l.k2, Range::non_negative());           // [N/m]
+    if (!(l.k2 < l.k)) {
+      t.error(w + "_hardening", "expected a post-yield stiffness below the elastic stiffness " +
+                                    std::to_string(l.k) + " N/m, got " + std::to_string(l.k2));
+      l.k2 = 0;
+    }
+    set_hp(l);
+  };
+  law("side", r.side, true);
+  law("diagonal", r.diagonal, true);
+  law("perimeter", r.perimeter, false);
+  return r;
+}
+
+// Adds the ring type named `name` to the Model (once); its index, or -1 when unknown.
+int type_index(ModelBuilder& b, const std::vector<RingType>& scene_types, const std::string& name) {
+  std::vector<RingType>& types = b.m.rings.types;
+  for (int i = 0; i < static_cast<int>(types.size()); ++i)
+    if (types[i].name == name) return i;
+  const RingType* t = nullptr;
+  for (const RingType& s : scene_types)
+    if (s.name == name) t = &s;
+  if (!t) t = builtin(name);
+  if (!t) return -1;
+  types.push_back(*t);
+  return static_cast<int>(types.size()) - 1;
+}
+
+}  // namespace
+
+RingType derive(const std::string& name, double diameter, int windings, double wire_diameter,
+                double wire_youngs, double density, double ultimate_tension) {
+  RingType r;
+  r.name = name;
+  r.diameter = diameter;
+  r.windings = windings;
+  r.wire_diameter = wire_diameter;
+  r.wire_youngs = wire_youngs;
+  r.density = density;
+  r.ultimate_tension = ultimate_tension;
+  r.bundle_area = windings * kPi * wire_diameter * wire_diameter / 4;
+  r.wire_length = kPi * diameter;
+  r.mass = density * r.wire_length * r.bundle_area;
+
+  const double t_ref = ultimate_tension < kInf ? ultimate_tension : kRefStrength * r.bundle_area;
+  const double slender = (wire_diameter / diameter) / kRefSlenderness;
+  const double f_flat = kFlatShare * slender * 2 * t_ref;
+  const double side_len = diameter / kSqrt2;
+
+  r.side.fy = kSideShare * f_flat;
+  r.side.k = r.side.fy / (kYieldStrain * side_len);
+  r.side.k2 = kSideHard * r.side.k;
+  r.diagonal.fy = kDiagShare * f_flat;
+  r.diagonal.k = r.diagonal.fy / (kYieldStrain * diameter);
+  r.diagonal.k2 = kDiagHard * r.diagonal.k;
+  r.perimeter.k = wire_youngs * r.bundle_area / r.wire_length;
+  r.perimeter.fy = kInf;
+  r.perimeter.k2 = 0;
+  set_hp(r.side);
+  set_hp(r.diagonal);
+  set_hp(r.perimeter);
+  return r;
+}
+
+const RingType* builtin(const std::string& name) {
+  // R275 (barrier A): 4 windings of 2 mm wire, T_ult = 23.3 kN (from the 3 x 3 panel test;
+  // 12.57 mm^2 at 1854 MPa). R350 (barrier B, assumption): 5 windings of 3 mm wire, T_ult
+  // scaled from R275 by the bundle area (35.34 mm^2 at 1854 MPa = 65.5 kN).
+  static const RingType r275 = derive("R275", 0.275, 4, 0.002, 200e9, 7850, 23.3e3);
+  static const RingType r350 =
+      derive("R350", 0.350, 5, 0.003, 200e9, 7850, 23.3e3 * (5 * 9.0) / (4 * 4.0));
+  if (name == "R275") return &r275;
+  if (name == "R350") return &r350;
+  return nullptr;
+}
+
+std::string node_name(const std::string& net, int i, int j) {
+  return net + "[" + std::to_string(i) + "," + std::to_string(j) + "]";
+}
+
+void build(Table& root, ModelBuilder& b) {
+  std::vector<RingType> scene_types;
+  for (Table& t : root.tables("ring_type")) {
+    const std::string name = t.req_string("name");
+    RingType r = read_type(t, name);
+    t.finish();
+    if (b.claim_name(t, "name", "ring_type", name)) scene_types.push_back(std::move(r));
+  }
+
+  RingNets& rn = b.m.rings;
+  for (Table& t : root.tables("ring_net")) {
+    RingNetInfo net;
+    net.name = t.req_string("name");
+    const std::string type = t.req_string("type");
+    net.rows = t.req_integer("rows", 1, 100000);
+    net.rings_per_row = t.req_integer("rings_per_row", 1, 100000);
+    net.origin = t.req_vec3("origin");                  // [m] node [0,0]
+    Vec3 u = t.vec3("u", Vec3::UnitX());                // along the rows
+    Vec3 v = t.vec3("v", Vec3::UnitZ());                // across the rows
+    t.finish();
+    if (!b.claim_name(t, "name", "ring_net", net.name)) continue;
+    const int ti = type_index(b, scene_types, type);
+    if (ti < 0) {
+      std::string known = "R275, R350";
+      for (const RingType& s : scene_types) known += ", " + s.name;
+      t.error("type", "unknown ring type '" + type + "' (known: " + known + ")");
+      continue;
+    }
+    if (!(u.norm() > 0) || !(v.norm() > 0)) {
+      t.error(u.norm() > 0 ? "v" : "u", "expected a non-zero direction");
+      continue;
+    }
+    u.normalize();
+    v.normalize();
+    if (std::abs(u.dot(v)) > 1e-6) {
+      t.error("v", "u and v must be perpendicular (u.v = " + std::to_string(u.dot(v)) + ")");
+      continue;
+    }
+    const long n_ring = static_cast<long>(net.rows) * net.rings_per_row;
+    if (n_ring > 4000000) {
+      t.error("rows", "net too large (more than 4,000,000 rings)");
+      continue;
+    }
+    const RingType& rt = rn.types[ti];
+    net.type = ti;
+    net.u = u;
+    net.v = v;
+    net.pitch = rt.diameter / kSqrt2;
+    const int R = net.rows, N = net.rings_per_row;
+    const int ni = 2 * N + 1, nj = R + 1;
+
+    // Nodes in lattice order; share[] counts the rings at each node.
+    std::vector<int> id(static_cast<size_t>(ni) * nj, -1);
+    std::vector<uint8_t> share(id.size(), 0);
+    bool ok = true;
+    for (int j = 0; j < nj && ok; ++j)
+      for (int i = 0; i < ni; ++i) {
+        int col = 0, n = 0;
+        for (int dj = -1; dj <= 0; ++dj)
+          for (int di = -1; di <= 0; ++di) n += cell_ring(i + di, j + dj, R, N, col);
+        if (n == 0) continue;
+        const std::string nn = node_name(net.name, i, j);
+        if (b.find_node(nn) >= 0) {
+          t.error("name", "a node named '" + nn + "' already exists: choose another net name");
+          ok = false;
+          break;
+        }
+        const Vec3 x = net.origin + (net.pitch * i) * u + (net.pitch * j) * v;
+        id[j * ni + i] = b.add_node(nn, x, 0, NodeKind::kNet);
+        share[j * ni + i] = static_cast<uint8_t>(n);
+      }
+    if (!ok) continue;
+    auto at = [&](int i, int j) { return id[j * ni + i]; };
+    auto free_at = [&](int i, int j) { return share[j * ni + i] == 1; };
+
+    net.first_ring = rn.size();
+    net.n_rings = static_cast<int>(n_ring);
+    const int net_index = static_cast<int>(rn.nets.size());
+    for (int r = 0; r < R; ++r)
+      for (int c = 0; c < N; ++c) {
+        const int i0 = 2 * c + (r & 1), j0 = r;
+        const int q[4] = {at(i0, j0), at(i0 + 1, j0), at(i0 + 1, j0 + 1), at(i0, j0 + 1)};
+        for (int k = 0; k < 4; ++k) {
+          rn.node.push_back(q[k]);
+          b.m.nodes.mass[q[k]] += rt.mass / 4;
+        }
+        for (int k = 0; k < 6; ++k)
+          rn.rest.push_back((b.m.nodes.x0[q[kB[k]]] - b.m.nodes.x0[q[kA[k]]]).norm());
+        rn.type.push_back(ti);
+        rn.net.push_back(net_index);
+      }
+
+    // Border lists.
+    for (int i = 0; i < 2 * N; ++i) net.bottom.push_back(at(i, 0));
+    const int top0 = (R - 1) & 1;
+    for (int i = top0; i < top0 + 2 * N; ++i) net.top.push_back(at(i, R));
+    auto side = [&](std::vector<int>& list, int r, int i) {
+      for (int j = r; j <= r + 1; ++j)
+        if (free_at(i, j) && (list.empty() || list.back() != at(i, j))) list.push_back(at(i, j));
+    };
+    for (int r = 0; r < R; ++r) {
+      side(net.left, r, r & 1);
+      side(net.right, r, 2 * (N - 1) + (r & 1) + 1);
+    }
+    rn.nets.push_back(std::move(net));
+  }
+}
+
+uint32_t effects(const Model& m) {
+  const RingNets& rn = m.rings;
+  if (rn.size() == 0) return 0;
+  uint32_t e = 0;
+  for (const RingNetInfo& net : rn.nets) {
+    const RingType& t = rn.types[net.type];
+    if (t.side.fy < kInf || t.diagonal.fy < kInf || t.perimeter.fy < kInf) e |= kPlasticity;
+    if (t.ultimate_tension < kInf) e |= kRupture;
+  }
+  return e;
+}
+
+int count(const Model& m) { return m.rings.size(); }
+
+void init_state(const Model& m, State& s) {
+  const int n = m.rings.size();
+  RingNetState& st = s.ring;
+  st.plastic.assign(7 * static_cast<size_t>(n), 0.0);
+  st.perimeter.assign(n, 0.0);
+  st.tension.assign(n, 0.0);
+  st.peak.assign(n, 0.0);
+  st.broken.assign(n, 0);
+  st.broken_t.assign(n, kInf);
+  st.peak_all = 0;
+  st.peak_ring = -1;
+  st.n_broken = 0;
+}
+
+// Hot loop: one pass over the rings; per ring gather 4 nodes, 7 laws, scatter 4 forces.
+void forces(const Model& m, State& s) {
+  const RingNets& rn = m.rings;
+  const int n = rn.size();
+  const int* node = rn.node.data();
+  const int* type = rn.type.data();
+  const double* rest = rn.rest.data();
+  const RingType* types = rn.types.data();
+  RingNetState& st = s.ring;
+  double* plastic = st.plastic.data();
+  double* perim = st.perimeter.data();
+  double* tension = st.tension.data();
+  double* peak = st.peak.data();
+  uint8_t* broken = st.broken.data();
+  const Vec3* x = s.x.data();
+  Vec3* f = s.f.data();
+  const bool plastic_on = m.has(kPlasticity), rupture_on = m.has(kRupture);
+  double work = 0;
+  double peak_all = st.peak_all;
+  int peak_ring = st.peak_ring;
+
+  for (int r = 0; r < n; ++r) {
+    if (broken[r]) continue;
+    const int* q = node + 4 * r;
+    const Vec3 p[4] = {x[q[0]], x[q[1]], x[q[2]], x[q[3]]};
+    Vec3 d[6];
+    double len[6], fk[6];
+    const RingType& t = types[type[r]];
+    double* ep = plastic + 7 * r;
+    const double* l0 = rest + 6 * r;
+    for (int k = 0; k < 6; ++k) {
+      d[k] = p[kB[k]] - p[kA[k]];
+      len[k] = d[k].norm();
+      fk[k] = bar_law(len[k] - l0[k], ep[k], k < 4 ? t.side : t.diagonal, plastic_on, work);
+    }
+    const double per = len[0] + len[1] + len[2] + len[3];
+    const double tp = loop_law(per - t.wire_length, ep[6], t.perimeter, plastic_on, work);
+    const double tau = tp + std::max(std::max(fk[0], fk[1]), std::max(fk[2], fk[3]));
+    perim[r] = tp;
+    tension[r] = tau;
+    if (tau > peak[r]) {
+      peak[r] = tau;
+      if (tau > peak_all) {
+        peak_all = tau;
+        peak_ring = r;
+      }
+    }
+    if (rupture_on && tau > t.ultimate_tension) {
+      // The ring breaks: it carries nothing from now on; its elastic energy is released.
+      broken[r] = 1;
+      st.broken_t[r] = s.t;
+      ++st.n_broken;
+      work += ring_elastic(rn, r, x, ep);
+      perim[r] = tension[r] = 0;
+      continue;
+    }
+    for (int k = 0; k < 6; ++k) {
+      if (!(len[k] > 0)) continue;
+      const double c = (k < 4 ? fk[k] + tp : fk[k]) / len[k];
+      const Vec3 fe = c * d[k];
+      f[q[kA[k]]] += fe;
+      f[q[kB[k]]] -= fe;
+    }
+  }
+  st.peak_all = peak_all;
+  st.peak_ring = peak_ring;
+  s.energy.net_plastic += work;
+}
+
+void energy(const Model& m, const State& s, Ledger& led) {
+  const RingNets& rn = m.rings;
+  double e = 0;
+  for (int r = 0; r < rn.size(); ++r)
+    if (!s.ring.broken[r]) e += ring_elastic(rn, r, s.x.data(), s.ring.plastic.data() + 7 * r);
+  led.elastic += e;
+}
+
+namespace {
+
+// Geometric stiffness bound of the sides: the largest tension over the shortest side.
+double side_geo(const RingType& t) {
+  return t.ultimate_tension < kInf ? t.ultimate_tension / (t.diameter / kSqrt2) : 0;
+}
+
+}  // namespace
+
+void stiffness(const Model& m, const std::vector<double>& inv_mass, std::vector<double>& omega2) {
+  const RingNets& rn = m.rings;
+  for (int r = 0; r < rn.size(); ++r) {
+    const RingType& t = rn.types[rn.type[r]];
+    const int* q = &rn.node[4 * r];
+    // Sides and diagonals: bars (axial, plus the sides' geometric stiffness).
+    for (int k = 0; k < 6; ++k) {
+      const double kk = k < 4 ? t.side.k + side_geo(t) : t.diagonal.k;
+      const int a = q[kA[k]], c = q[kB[k]];
+      const double wi = inv_mass[a], wj = inv_mass[c], cross = std::sqrt(wi * wj);
+      omega2[a] += kk * (wi + cross);
+      omega2[c] += kk * (wj + cross);
+    }
+    // Perimeter: K = k g g^T with g_i = d(perimeter)/dx_i, |g_i| <= 2, so the block row of
+    // node i is bounded by 4 k (w_i + sum_{j != i} sqrt(w_i w_j)).
+    for (int i = 0; i < 4; ++i) {
+      const double wi = inv_mass[q[i]];
+      double row = wi;
+      for (int j = 0; j < 4; ++j)
+        if (j != i) row += std::sqrt(wi * inv_mass[q[j]]);
+      omega2[q[i]] += 4 * t.perimeter.k * row;
+    }
+  }
+}
+
+std::string stiffest_at(const Model& m, int node) {
+  const RingNets& rn = m.rings;
+  int best = -1;
+  for (int r = 0; r < rn.size() && best < 0; ++r)
+    for (int k = 0; k < 4; ++k)
+      if (rn.node[4 * r + k] == node) best = r;
+  if (best < 0) return "";
+  // The same type for every ring at a node of one net: its stiffest linkage.
+  const RingNetInfo& net = rn.nets[rn.net[best]];
+  const RingType& t = rn.types[rn.type[best]];
+  const double ks = t.side.k + side_geo(t), kd = t.diagonal.k, kp = 4 * t.perimeter.k;
+  const char* what = "perimeter (4 E A / (pi D))";
+  double kk = kp;
+  if (ks > kk) { what = "side (k + T_ult / side)"; kk = ks; }
+  if (kd > kk) { what = "diagonal (k)"; kk = kd; }
+  const int idx = best - net.first_ring;
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "%s of ring r%d c%d of ring net '%s' (type %s, %.4g N/m)", what,
+                idx / net.rings_per_row, idx % net.rings_per_row, net.name.c_str(),
+                t.name.c_str(), kk);
+  return buf;
+}
+
+}  // namespace ring_net
+
+}  // namespace nf

@@ -1,10 +1,23 @@
 #pragma once
-// (see the data header)
+// Ring nets: rings of 4 contact nodes and 7 elastoplastic linkages (4 sides, 2 diagonals,
+// 1 tension-only perimeter loop), generated as R alternated rows of N rings; optional
+// rupture at the ultimate ring tension. Data layout in ring_net_data.h, model and
+// calibration in ring_net.cpp.
 #include "components/registry.h"
 
 namespace nf::ring_net {
 
-void build(Table& root, ModelBuilder& b);  // [[ring_net]]
+// The calibration rule: a ring type's laws from its wire bundle (see ring_net.cpp).
+// ultimate_tension may be kInf (no rupture; the laws then use the bundle's strength).
+RingType derive(const std::string& name, double diameter, int windings, double wire_diameter,
+                double wire_youngs, double density, double ultimate_tension);
+// The shipped ring types, "R275" (barrier A) and "R350" (barrier B); nullptr otherwise.
+const RingType* builtin(const std::string& name);
+
+// Name of lattice node [i, j] of a ring net: "<net>[i,j]".
+std::string node_name(const std::string& net, int i, int j);
+
+void build(Table& root, ModelBuilder& b);  // [[ring_type]], [[ring_net]]
 int count(const Model& m);
 void init_state(const Model& m, State& s);
 void forces(const Model& m, State& s);

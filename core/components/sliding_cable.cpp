@@ -1,12 +1,352 @@
+// Design note. Unknowns per step: sigma_k, the unstretched material moved through point k
+// from segment k-1 into segment k, so l_{k-1} -= sigma_k, l_k += sigma_k and the cable's
+// total unstretched length is conserved to round-off. Tension T = EA (L - l) / l (tension
+// only). At a slipping point the capstan law holds with equality, T_high = e^{mu theta}
+// T_low, theta being the angle between the two segments' directions; a sticking point
+// keeps sigma_k = 0 while T_high <= e^{mu theta} T_low. Each residual involves only the
+// two segments at its point, so the Jacobian is tridiagonal (Thomas, O(n)); derivatives
+// dT/dl = -EA L / l^2 in closed form. The active set starts from the points that violate
+// the law, and is corrected until the slip directions agree with the solution. A segment
+// may not shorten below rest_min (a node reaching the next point): the point that drains
+// it is then held. The cable's material is massless; its weight is lumped on the route's
+// nodes. The forces are the gradient of the elastic energy at the redistributed lengths,
+// so frictionless sliding is conservative; friction work is the material crossing each
+// point times the jump of -dE/dl there.
 #include "components/sliding_cable.h"
 
-// Placeholder until the model lands: no scene table, no elements.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include "components/cable.h"
+
 namespace nf::sliding_cable {
-void build(Table&, ModelBuilder&) {}
-int count(const Model&) { return 0; }
-void init_state(const Model&, State&) {}
-void forces(const Model&, State&) {}
-void stiffness(const Model&, const std::vector<double>&, std::vector<double>&) {}
-std::string stiffest_at(const Model&, int) { return ""; }
-void energy(const Model&, const State&, Ledger&) {}
+
+namespace {
+
+double seg_energy(double ea, double len, double l) {
+  if (len <= l) return 0;
+  const double e = len - l;
+  return 0.5 * ea * e * e / l;
+}
+
+}  // namespace
+
+void build(Table& root, ModelBuilder& b) {
+  const std::string cur = root.choice("curtain", "CEF", {"CEF", "CENF", "NCE", "NSL"});
+  const Curtain curtain = cur == "CENF" ? Curtain::kCENF
+                          : cur == "NCE" ? Curtain::kNCE
+                          : cur == "NSL" ? Curtain::kNSL
+                                         : Curtain::kCEF;
+  SlidingCables& sc = b.m.sliding;
+  for (Table& t : root.tables("sliding_cable")) {
+    const std::string name = t.req_string("name");
+    const std::vector<std::string> pts = t.req_string_list("points", 2);
+    const cable::Section sec = cable::read_section(t);
+    const double mu = t.number("friction", 0.3, Range::non_negative());  // [-] capstan
+    std::vector<std::string> pinned;
+    if (t.has("pinned")) pinned = t.req_string_list("pinned", 0);
+    const double min_ratio = t.number("min_segment_ratio", 0.05, Range::open_closed(0, 1));  // [-]
+    t.finish();
+    if (!b.claim_name(t, "name", "cable", name)) continue;
+
+    std::vector<int> route;
+    bool ok = true;
+    for (const std::string& p : pts) {
+      const int n = b.node_ref(t, "points", p);
+      ok = ok && n >= 0;
+      route.push_back(n);
+    }
+    for (const std::string& p : pinned) ok = b.node_ref(t, "pinned", p) >= 0 && ok;
+    if (!ok) continue;
+    for (size_t k = 0; k + 1 < route.size(); ++k)
+      if (!((b.m.nodes.x0[route[k + 1]] - b.m.nodes.x0[route[k]]).norm() > 0)) {
+        t.error("points", "span " + pts[k] + " -> " + pts[k + 1] + " has zero length: the two points coincide");
+        ok = false;
+      }
+    if (!ok) continue;
+
+    // Friction at each interior point from the curtain switch; ends are attached.
+    std::vector<double> mu_pt(route.size(), -1);
+    bool any_slides = false;
+    for (size_t k = 1; k + 1 < route.size(); ++k) {
+      if (std::find(pinned.begin(), pinned.end(), pts[k]) != pinned.end()) continue;
+      const bool net = b.m.nodes.kind[route[k]] == NodeKind::kNet;
+      bool slides = false;
+      switch (curtain) {
+        case Curtain::kCEF:
+        case Curtain::kCENF: slides = true; break;
+        case Curtain::kNCE: slides = !net; break;
+        case Curtain::kNSL: slides = false; break;
+      }
+      if (!slides) continue;
+      mu_pt[k] = curtain == Curtain::kCENF ? 0.0 : mu;
+      any_slides = true;
+    }
+
+    const double ea = sec.youngs * sec.area;
+    if (!any_slides) {
+      // Nothing slides: the cable is a chain of ordinary bars (the cheaper kernel).
+      CableInfo c;
+      c.name = name;
+      c.diameter = sec.diameter;
+      c.youngs = sec.youngs;
+      c.linear_density = sec.linear_density;
+      c.pretension = sec.pretension;
+      c.first_bar = b.m.bars.size();
+      c.nodes = route;
+      const int ci = static_cast<int>(b.m.cables.size());
+      for (size_t k = 0; k + 1 < route.size(); ++k) {
+        const double l = (b.m.nodes.x0[route[k + 1]] - b.m.nodes.x0[route[k]]).norm();
+        cable::add_bar(b, route[k], route[k + 1], cable::rest_length_for(l, sec.pretension, ea), ea, ci,
+                       sec.linear_density);
+      }
+      c.n_bars = b.m.bars.size() - c.first_bar;
+      b.m.cables.push_back(std::move(c));
+      continue;
+    }
+    const int ci = sc.size();
+    sc.name.push_back(name);
+    sc.first.push_back(sc.segments());
+    sc.count.push_back(static_cast<int>(route.size()) - 1);
+    sc.ea.push_back(ea);
+    for (size_t k = 0; k + 1 < route.size(); ++k) {
+      const double l = (b.m.nodes.x0[route[k + 1]] - b.m.nodes.x0[route[k]]).norm();
+      const double rest = cable::rest_length_for(l, sec.pretension, ea);
+      sc.n0.push_back(route[k]);
+      sc.n1.push_back(route[k + 1]);
+      sc.rest0.push_back(rest);
+      sc.rest_min.push_back(min_ratio * rest);
+      sc.mu.push_back(k == 0 ? -1.0 : mu_pt[k]);
+      sc.cable.push_back(ci);
+      const double half = 0.5 * sec.linear_density * rest;  // [kg]
+      b.m.nodes.mass[route[k]] += half;
+      b.m.nodes.mass[route[k + 1]] += half;
+    }
+  }
+}
+
+int count(const Model& m) { return m.sliding.segments(); }
+
+void init_state(const Model& m, State& s) {
+  const int n = m.sliding.segments();
+  SlidingCableState& st = s.slide;
+  st.rest = m.sliding.rest0;
+  st.tension.assign(n, 0.0);
+  st.slip.assign(n, 0);
+  st.slipped.assign(n, 0.0);
+  for (auto* v : {&st.len, &st.dT, &st.ex, &st.sigma, &st.res, &st.lo, &st.di, &st.up, &st.work}) v->assign(n, 0.0);
+  st.dir.assign(n, Vec3::Zero());
+}
+
+double solve(const Model& m, State& s, int c) {
+  const SlidingCables& sc = m.sliding;
+  SlidingCableState& st = s.slide;
+  const int f = sc.first[c], n = sc.count[c], e = f + n;
+  const double ea = sc.ea[c];
+  const bool friction = m.has(kSlidingFriction);
+  double* len = st.len.data();
+  double* sig = st.sigma.data();
+  double* ex = st.ex.data();
+  int8_t* slip = st.slip.data();
+
+  // Geometry and the capstan factor e^{mu theta} at every point.
+  for (int k = f; k < e; ++k) {
+    const Vec3 d = s.x[sc.n1[k]] - s.x[sc.n0[k]];
+    len[k] = d.norm();
+    st.dir[k] = len[k] > 0 ? Vec3(d / len[k]) : Vec3(Vec3::Zero());
+    sig[k] = 0;
+  }
+  for (int k = f + 1; k < e; ++k) {
+    const double mu = sc.mu[k];
+    if (mu < 0) continue;
+    const double cth = std::clamp(st.dir[k - 1].dot(st.dir[k]), -1.0, 1.0);
+    ex[k] = friction && mu > 0 ? std::exp(mu * std::acos(cth)) : 1.0;
+  }
+  if (n < 2) {  // no interior point: a single bar
+    const double l = st.rest[f];
+    const double T = len[f] > l ? ea * (len[f] - l) / l : 0.0;
+    st.tension[f] = T;
+    s.f[sc.n0[f]] += T * st.dir[f];
+    s.f[sc.n1[f]] -= T * st.dir[f];
+    return 0;
+  }
+  auto rest_of = [&](int k) {
+    return st.rest[k] + sig[k] - (k + 1 < e ? sig[k + 1] : 0.0);
+  };
+  auto tension = [&](int k, double l) { return len[k] > l ? ea * (len[k] - l) / l : 0.0; };
+
+  // Active set: a point slips when the law is violated; 2 marks a point held at a bound.
+  double tmax = 0;
+  for (int k = f; k < e; ++k) tmax = std::max(tmax, tension(k, st.rest[k]));
+  // [N] relative to the peak tension, floored at the round-off of EA (L - l) / l.
+  const double tol = 1e-10 * tmax + 100 * std::numeric_limits<double>::epsilon() * ea;
+  for (int k = f + 1; k < e; ++k) slip[k] = 0;
+  int iters = 0;
+  bool dirty = false;  // the active set changed since the last solve
+  for (int pass = 0; pass < 16; ++pass) {
+    for (int k = f + 1; k < e; ++k) {
+      if (sc.mu[k] < 0 || slip[k] != 0) continue;
+      const double tl = tension(k - 1, rest_of(k - 1)), th = tension(k, rest_of(k));
+      if (th > ex[k] * tl + tol) slip[k] = 1, dirty = true;
+      else if (tl > ex[k] * th + tol) slip[k] = -1, dirty = true;
+    }
+    if (!dirty) break;
+    dirty = false;
+    // Newton on the slipping points' residuals.
+    for (int it = 0; it < 40; ++it) {
+      double rmax = 0;
+      for (int k = f; k < e; ++k) {
+        const double l = rest_of(k);
+        st.work[k] = tension(k, l);                         // T_k
+        // dT_k/dl_k of the taut branch even where the segment is slack: the Jacobian stays
+        // regular when a Newton step overshoots into slack (semi-smooth Newton).
+        st.dT[k] = -ea * std::max(len[k], l) / (l * l);
+      }
+      const double* T = st.work.data();
+      const double* D = st.dT.data();
+      for (int k = f + 1; k < e; ++k) {
+        double r = 0, lo = 0, di = 1, up = 0;
+        if (slip[k] == 1) {  // r = T_k - e T_{k-1}
+          r = T[k] - ex[k] * T[k - 1];
+          di = D[k] + ex[k] * D[k - 1];
+          up = -D[k];
+          lo = -ex[k] * D[k - 1];
+        } else if (slip[k] == -1) {  // r = T_{k-1} - e T_k
+          r = T[k - 1] - ex[k] * T[k];
+          di = -D[k - 1] - ex[k] * D[k];
+          up = ex[k] * D[k];
+          lo = D[k - 1];
+        }
+        if (slip[k] == 1 || slip[k] == -1) {
+          // Neighbours that are not slipping keep sigma fixed: no coupling to them.
+          if (k - 1 <= f || !(slip[k - 1] == 1 || slip[k - 1] == -1)) lo = 0;
+          if (k + 1 >= e || !(slip[k + 1] == 1 || slip[k + 1] == -1)) up = 0;
+        }
+        st.res[k] = -r;
+        st.lo[k] = lo;
+        st.di[k] = di;
+        st.up[k] = up;
+        rmax = std::max(rmax, std::abs(r));
+      }
+      if (rmax <= tol) break;
+      ++iters;
+      // Thomas algorithm over points f+1 .. e-1 (the solution overwrites res).
+      for (int k = f + 2; k < e; ++k) {
+        const double w = st.lo[k] / st.di[k - 1];
+        st.di[k] -= w * st.up[k - 1];
+        st.res[k] -= w * st.res[k - 1];
+      }
+      st.res[e - 1] /= st.di[e - 1];
+      for (int k = e - 2; k > f; --k) st.res[k] = (st.res[k] - st.up[k] * st.res[k + 1]) / st.di[k];
+      bool finite = true;
+      for (int k = f + 1; k < e; ++k) finite = finite && std::isfinite(st.res[k]);
+      if (!finite) break;  // degenerate geometry: keep the last iterate
+      // Longest step keeping every segment above its minimum; the draining point is held.
+      double alpha = 1;
+      int limit = -1;
+      for (int k = f; k < e; ++k) {
+        const double dl = (k > f ? st.res[k] : 0.0) - (k + 1 < e ? st.res[k + 1] : 0.0);
+        const double room = rest_of(k) - sc.rest_min[k];
+        if (dl < 0 && room + alpha * dl < 0) {
+          alpha = std::max(0.0, room / -dl);
+          limit = k;
+        }
+      }
+      for (int k = f + 1; k < e; ++k) sig[k] += alpha * st.res[k];
+      if (limit >= 0) {
+        // Hold whichever neighbouring point pours material out of the short segment.
+        if (limit > f && slip[limit] == -1) slip[limit] = 2;
+        if (limit + 1 < e && slip[limit + 1] == 1) slip[limit + 1] = 2;
+      }
+    }
+    // Slip directions must agree with the solution; a wrong one sticks and we solve again.
+    for (int k = f + 1; k < e; ++k)
+      if ((slip[k] == 1 && sig[k] < 0) || (slip[k] == -1 && sig[k] > 0)) {
+        slip[k] = 0;
+        sig[k] = 0;
+        dirty = true;
+      }
+  }
+  st.newton_iterations += iters;
+
+  // Commit: new unstretched lengths and forces. Friction work: material |sigma| crossing a
+  // point against the jump of dE/dl = -T (1 + eps/2) there (zero for mu = 0: the sliding
+  // itself is conservative, the ledger's elastic term follows the redistributed lengths).
+  double released = 0;
+  for (int k = f; k < e; ++k) {
+    st.rest[k] = rest_of(k);
+    const double T = tension(k, st.rest[k]);
+    st.tension[k] = T;
+    st.work[k] = T * (1 + 0.5 * T / ea);  // -dE/dl [N]
+  }
+  for (int k = f + 1; k < e; ++k) {
+    if (sig[k] == 0) continue;
+    st.slipped[k] += std::abs(sig[k]);
+    released += std::abs(sig[k] * (st.work[k] - st.work[k - 1]));
+  }
+  for (int k = f; k < e; ++k) {
+    const Vec3 fk = st.tension[k] * st.dir[k];
+    s.f[sc.n0[k]] += fk;
+    s.f[sc.n1[k]] -= fk;
+  }
+  return released;
+}
+
+void forces(const Model& m, State& s) {
+  const SlidingCables& sc = m.sliding;
+  if (!m.has(kSliding)) {
+    // Sliding switched off: every point holds; plain tension-only bars.
+    for (int k = 0; k < sc.segments(); ++k) {
+      const Vec3 d = s.x[sc.n1[k]] - s.x[sc.n0[k]];
+      const double L = d.norm(), l = s.slide.rest[k];
+      const double T = L > l ? sc.ea[sc.cable[k]] * (L - l) / l : 0.0;
+      s.slide.tension[k] = T;
+      if (T > 0) {
+        s.f[sc.n0[k]] += (T / L) * d;
+        s.f[sc.n1[k]] -= (T / L) * d;
+      }
+    }
+    return;
+  }
+  double work = 0;
+  for (int c = 0; c < sc.size(); ++c) work += solve(m, s, c);
+  s.energy.sliding += work;
+}
+
+void energy(const Model& m, const State& s, Ledger& led) {
+  const SlidingCables& sc = m.sliding;
+  double e = 0;
+  for (int k = 0; k < sc.segments(); ++k)
+    e += seg_energy(sc.ea[sc.cable[k]], (s.x[sc.n1[k]] - s.x[sc.n0[k]]).norm(), s.slide.rest[k]);
+  led.elastic += e;
+}
+
+// Bound from the initial unstretched length; a segment that shortens while sliding stiffens
+// (down to rest_min) and the instability watch guards that case.
+void stiffness(const Model& m, const std::vector<double>& inv_mass, std::vector<double>& omega2) {
+  const SlidingCables& sc = m.sliding;
+  for (int k = 0; k < sc.segments(); ++k) {
+    const double kk = sc.ea[sc.cable[k]] / sc.rest0[k];
+    const double wi = inv_mass[sc.n0[k]], wj = inv_mass[sc.n1[k]];
+    const double cross = std::sqrt(wi * wj);
+    omega2[sc.n0[k]] += kk * (wi + cross);
+    omega2[sc.n1[k]] += kk * (wj + cross);
+  }
+}
+
+std::string stiffest_at(const Model& m, int node) {
+  const SlidingCables& sc = m.sliding;
+  int best = -1;
+  for (int k = 0; k < sc.segments(); ++k)
+    if ((sc.n0[k] == node || sc.n1[k] == node) && (best < 0 || sc.rest0[k] < sc.rest0[best])) best = k;
+  if (best < 0) return "";
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "segment %d of sliding cable '%s' (%s - %s, EA/L0 = %.4g N/m)",
+                best - sc.first[sc.cable[best]], sc.name[sc.cable[best]].c_str(), m.nodes.name[sc.n0[best]].c_str(),
+                m.nodes.name[sc.n1[best]].c_str(), sc.ea[sc.cable[best]] / sc.rest0[best]);
+  return buf;
+}
+
 }  // namespace nf::sliding_cable

@@ -1,15 +1,25 @@
 #pragma once
-// (see the data header)
+// Sliding cables (the curtain effect): a cable through an ordered route of points whose
+// material moves between neighbouring segments where it passes a sliding point, obeying
+// the capstan law T_high <= T_low exp(mu theta). Solved every step by Newton-Raphson with
+// closed-form derivatives on a tridiagonal system and an active set for stick / slip.
 #include "components/registry.h"
 
 namespace nf::sliding_cable {
 
-void build(Table& root, ModelBuilder& b);  // [[sliding_cable]]
+// How cable-net and cable-post connections behave (barriers.md section 3).
+enum class Curtain { kCEF, kCENF, kNCE, kNSL };
+
+void build(Table& root, ModelBuilder& b);  // [[sliding_cable]] and the root key `curtain`
 int count(const Model& m);
 void init_state(const Model& m, State& s);
 void forces(const Model& m, State& s);
+void energy(const Model& m, const State& s, Ledger& e);
 void stiffness(const Model& m, const std::vector<double>& inv_mass, std::vector<double>& omega2);
 std::string stiffest_at(const Model& m, int node);
-void energy(const Model& m, const State& s, Ledger& e);
+
+// Redistributes the material of cable c for the current node positions (the solver the
+// force kernel calls; exposed for tests). Returns the friction work of the step [J].
+double solve(const Model& m, State& s, int c);
 
 }  // namespace nf::sliding_cable

@@ -1,15 +1,38 @@
 #pragma once
-// Data of the sliding cables: Model part and State part (filled by the sliding model).
+// Data of the sliding cables: Model part and State part.
+#include <cstdint>
+#include <string>
 #include <vector>
 
 #include "model/types.h"
 
 namespace nf {
 
+// Cables whose material slides through the points of their route (ring nodes, shackles,
+// post heads). Segments of all sliding cables are concatenated; a cable is a range.
+// The point between segments k-1 and k of a cable is "point k" (k > first of its cable).
 struct SlidingCables {
-  int size() const { return 0; }
+  std::vector<std::string> name;  // (n_cable) cold
+  std::vector<int> first, count;  // (n_cable) segment range
+  std::vector<double> ea;         // (n_cable) [N] axial rigidity E*A
+  std::vector<int> n0, n1;        // (n_seg) route nodes at the segment's ends
+  std::vector<double> rest0;      // (n_seg) [m] initial unstretched length
+  std::vector<double> rest_min;   // (n_seg) [m] the shortest a segment may become
+  std::vector<double> mu;         // (n_seg) [-] friction at point k; < 0: pinned there
+  std::vector<int> cable;         // (n_seg) owning cable
+  int size() const { return static_cast<int>(name.size()); }
+  int segments() const { return static_cast<int>(n0.size()); }
 };
 
-struct SlidingCableState {};
+struct SlidingCableState {
+  std::vector<double> rest;      // (n_seg) [m] current unstretched length
+  std::vector<double> tension;   // (n_seg) [N]
+  std::vector<int8_t> slip;      // (n_seg) at point k: 0 stick, +1 into k, -1 into k-1
+  std::vector<double> slipped;   // (n_seg) [m] cumulated |material moved| through point k
+  int64_t newton_iterations = 0; // summed over the run (solver cost)
+  // Scratch, sized once (no allocation in a step).
+  std::vector<double> len, dT, ex, sigma, res, lo, di, up, work;  // (n_seg)
+  std::vector<Vec3> dir;         // (n_seg)
+};
 
 }  // namespace nf

@@ -36,13 +36,15 @@ inline Vec3 penalty(const ContactLaw& L, bool friction, double delta, const Vec3
     const double kt = L.tangential_ratio * k;
     const double fn_mag = fn * nn;
     u -= u.dot(n) * n;  // keep the spring in the current tangent plane
+    const double u_old = u.norm();
     const Vec3 vt = vrel - vrel.dot(n) * n;
     u += vt * dt;
     const double ulen = u.norm();
     const double cap = L.friction * fn_mag / kt;
     if (ulen > cap) {
-      // Slip: the spring stays at the Coulomb limit; the slip's work is dissipated.
-      s.energy.friction += L.friction * fn_mag * (ulen - cap);
+      // Slip: the spring stays at the Coulomb limit; the slip's work is dissipated, at the
+      // mean of the old and new spring force (the integrator's work over the step).
+      s.energy.friction += 0.5 * kt * (std::min(u_old, ulen) + cap) * (ulen - cap);
       u *= cap / ulen;
     }
     F -= kt * u;

@@ -10,12 +10,13 @@
 
 namespace nf {
 
-int ModelBuilder::add_node(const std::string& name, const Vec3& x, double mass) {
+int ModelBuilder::add_node(const std::string& name, const Vec3& x, double mass, NodeKind kind) {
   const int i = m.nodes.size();
   const std::string n = name.empty() ? "node[" + std::to_string(i) + "]" : name;
   m.nodes.mass.push_back(mass);
   m.nodes.x0.push_back(x);
   m.nodes.name.push_back(n);
+  m.nodes.kind.push_back(kind);
   node_index_.emplace(n, i);
   return i;
 }
@@ -66,6 +67,15 @@ void decide_effects(Model& m, uint32_t switched_off) {
   }
   for (double r : m.anchors.release_force)
     if (r < kInf) e |= kAnchorRelease;
+  // A sliding cable exists only where a point slides (NSL turns cables into bars).
+  for (int k = 0; k < m.sliding.segments(); ++k)
+    if (m.sliding.mu[k] >= 0) {
+      e |= kSliding;
+      if (m.sliding.mu[k] > 0) e |= kSlidingFriction;
+    }
+  if (m.dissipators.size() > 0) e |= kBrakes;
+  if (m.posts.size() > 0) e |= kPosts;
+  e |= ring_net::effects(m);  // ring nets: kPlasticity, and kRupture for finite ultimates
   m.effects = e & ~switched_off;
 }
 

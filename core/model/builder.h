@@ -16,7 +16,8 @@ class ModelBuilder {
   Model m;
 
   // Adds a node; an empty name is replaced by "node[i]". Returns its index.
-  int add_node(const std::string& name, const Vec3& x, double mass);
+  int add_node(const std::string& name, const Vec3& x, double mass,
+               NodeKind kind = NodeKind::kPoint);
   // Index of a named node, or -1.
   int find_node(const std::string& name) const;
   // Looks a reference up; records an error at t.key ("unknown point ...") when absent.

@@ -45,10 +45,14 @@ inline constexpr EffectInfo kEffectTable[] = {
     {kRupture, "rupture"},
 };
 
+// What a node belongs to: decides how a cable routed through it slides (curtain switch).
+enum class NodeKind : uint8_t { kPoint, kNet, kPost };
+
 // Point masses, 3 DOF each.
 struct Nodes {
   std::vector<double> mass;       // (n_node) [kg] lumped: cable share + point mass
   std::vector<Vec3> x0;           // (n_node) [m] initial positions
+  std::vector<NodeKind> kind;     // (n_node) cold
   std::vector<std::string> name;  // (n_node) cold: "cable[3]", "grid[2,5]", point names
   int size() const { return static_cast<int>(mass.size()); }
 };
@@ -123,10 +127,10 @@ struct ContactSet {
   std::vector<int> lone_node;  // (n_lone) nodes without bars, checked as points
 };
 
-enum class SensorKind { kBarTension, kAnchorReaction };
+enum class SensorKind { kBarTension, kSlidingTension, kAnchorReaction };
 struct Sensors {
   std::vector<SensorKind> kind;   // (n_sensor)
-  std::vector<int> index;         // (n_sensor) bar or anchor index
+  std::vector<int> index;         // (n_sensor) bar, sliding segment or anchor index
   std::vector<std::string> name;  // (n_sensor) cold
   int size() const { return static_cast<int>(kind.size()); }
 };

@@ -142,7 +142,11 @@ RunResult run(const Model& m, const RunOptions& opt) {
   auto read_sensors = [&] {
     for (int k = 0; k < ns; ++k) {
       const int i = m.sensors.index[k];
-      sensor_val[k] = m.sensors.kind[k] == SensorKind::kBarTension ? s.tension[i] : s.reaction[i].norm();
+      switch (m.sensors.kind[k]) {
+        case SensorKind::kBarTension: sensor_val[k] = s.tension[i]; break;
+        case SensorKind::kSlidingTension: sensor_val[k] = s.slide.tension[i]; break;
+        case SensorKind::kAnchorReaction: sensor_val[k] = s.reaction[i].norm(); break;
+      }
       sensor_max[k] = std::max(sensor_max[k], sensor_val[k]);
     }
   };
@@ -225,9 +229,12 @@ RunResult run(const Model& m, const RunOptions& opt) {
           break;
         }
         if (p.type == PhaseType::kEquilibrium && p.residual_tol > 0 && wmax > 0) {
+          // The static out-of-balance force: the damping force is taken back out, or a
+          // heavily damped creep would pass for equilibrium.
           double fmax = 0;
           for (int n = 0; n < m.nodes.size(); ++n)
-            if (s.inv_mass[n] > 0) fmax = std::max(fmax, s.f[n].norm());
+            if (s.inv_mass[n] > 0)
+              fmax = std::max(fmax, (s.f[n] + s.damping * m.nodes.mass[n] * s.v[n]).norm());
           residual = fmax / wmax;
           if (residual < p.residual_tol) {
             ++i;

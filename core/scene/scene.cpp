@@ -61,23 +61,26 @@ void read_sensors(Table& root, ModelBuilder& b) {
       const std::string cname = t.req_string("cable");
       const int seg = t.integer("segment", 0, -1000000, 1000000);
       t.finish();
-      int ci = -1;
+      // A plain cable (bars) or a sliding one (segments).
+      int ci = -1, si = -1;
       for (int c = 0; c < static_cast<int>(b.m.cables.size()); ++c)
         if (b.m.cables[c].name == cname) ci = c;
-      if (ci < 0) {
+      for (int c = 0; c < b.m.sliding.size(); ++c)
+        if (b.m.sliding.name[c] == cname) si = c;
+      if (ci < 0 && si < 0) {
         t.error("cable", "unknown cable '" + cname + "'");
         continue;
       }
-      const CableInfo& c = b.m.cables[ci];
-      const int k = seg < 0 ? c.n_bars + seg : seg;
-      if (k < 0 || k >= c.n_bars) {
-        t.error("segment", "cable '" + cname + "' has segments 0.." + std::to_string(c.n_bars - 1) +
+      const int nseg = ci >= 0 ? b.m.cables[ci].n_bars : b.m.sliding.count[si];
+      const int k = seg < 0 ? nseg + seg : seg;
+      if (k < 0 || k >= nseg) {
+        t.error("segment", "cable '" + cname + "' has segments 0.." + std::to_string(nseg - 1) +
                                " (negative counts from the end), got " + std::to_string(seg));
         continue;
       }
       if (!b.claim_name(t, "name", "sensor", name)) continue;
-      b.m.sensors.kind.push_back(SensorKind::kBarTension);
-      b.m.sensors.index.push_back(c.first_bar + k);
+      b.m.sensors.kind.push_back(ci >= 0 ? SensorKind::kBarTension : SensorKind::kSlidingTension);
+      b.m.sensors.index.push_back(ci >= 0 ? b.m.cables[ci].first_bar + k : b.m.sliding.first[si] + k);
     } else {
       const std::string aname = t.req_string("anchor");
       t.finish();

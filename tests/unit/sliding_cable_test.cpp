@@ -1,0 +1,335 @@
+// Sliding cable (capstan law) against closed forms: the capstan Atwood machine, the
+// frictionless mass settling on the ellipse, length conservation, mu = 0, pinned points,
+// large slips, and the curtain switch.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <string>
+
+#include "components/sliding_cable.h"
+#include "model/builder.h"
+#include "procedures/runner.h"
+#include "scene/reader.h"
+#include "step/energy.h"
+#include "step/step.h"
+
+namespace {
+
+constexpr double kG = 9.81;
+
+nf::Model build(const std::string& text) { return nf::build_model(nf::SceneDoc::parse(text, "test.toml")); }
+
+std::string vec(double x, double y, double z) {
+  return "[" + std::to_string(x) + ", " + std::to_string(y) + ", " + std::to_string(z) + "]";
+}
+
+// Two masses hanging from a cable over fixed corner points. Corners: the list of route
+// points between A (heavy) and B; both strands hang vertically.
+struct Atwood {
+  double m1, m2, mu;
+  std::vector<std::array<double, 3>> corners;
+  std::string extra;
+  std::string scene() const {
+    std::string s = "[solver]\ndt = 1e-5\n";
+    const auto& c0 = corners.front();
+    const auto& c1 = corners.back();
+    s += "[[point]]\nname = \"A\"\nposition = " + vec(c0[0], c0[1], -1.0) + "\nmass = " + std::to_string(m1) + "\n";
+    s += "[[point]]\nname = \"B\"\nposition = " + vec(c1[0], c1[1], -1.0) + "\nmass = " + std::to_string(m2) + "\n";
+    std::string route = "\"A\"";
+    for (size_t i = 0; i < corners.size(); ++i) {
+      const std::string n = "C" + std::to_string(i);
+      s += "[[point]]\nname = \"" + n + "\"\nposition = " + vec(corners[i][0], corners[i][1], corners[i][2]) + "\n";
+      s += "[[anchor]]\npoint = \"" + n + "\"\n";
+      route += ", \"" + n + "\"";
+    }
+    route += ", \"B\"";
+    s += "[[sliding_cable]]\nname = \"rope\"\npoints = [" + route + "]\ndiameter = 0.006\n"
+         "linear_density = 0.0\nfriction = " + std::to_string(mu) + "\n" + extra;
+    s += "[[phase]]\nname = \"run\"\nduration = 1.0\n";
+    return s;
+  }
+};
+
+// Total wrap angle [rad] of the cable over its interior points, from the Model geometry.
+double total_wrap(const nf::Model& m) {
+  const auto& sc = m.sliding;
+  double th = 0;
+  for (int k = 1; k < sc.count[0]; ++k) {
+    const nf::Vec3 a = (m.nodes.x0[sc.n1[k - 1]] - m.nodes.x0[sc.n0[k - 1]]).normalized();
+    const nf::Vec3 b = (m.nodes.x0[sc.n1[k]] - m.nodes.x0[sc.n0[k]]).normalized();
+    th += std::acos(std::clamp(a.dot(b), -1.0, 1.0));
+  }
+  return th;
+}
+
+struct AtwoodResult {
+  double accel;        // [m/s^2] of the heavy mass, downwards (fit)
+  double ratio;        // time-averaged T_A / T_B
+  double max_disp;     // [m] largest downward displacement of A
+  double slipped;      // [m] material moved through the first corner after 0.1 s
+  double drift;        // [m] largest movement of A after 0.1 s
+  double length_drift; // relative change of the total unstretched length
+  double balance;      // energy balance error, relative
+};
+
+AtwoodResult run_atwood(const Atwood& a, double duration) {
+  const nf::Model m = build(a.scene());
+  nf::State s = nf::make_state(m);
+  nf::compute_forces(m, s);
+  nf::sample_energy(m, s);
+  const double e0 = s.energy.total();
+  double total0 = 0;
+  for (double l : s.slide.rest) total0 += l;
+  const int steps = static_cast<int>(duration / m.dt);
+  const int nA = m.sliding.n0[0];
+  const int last = m.sliding.count[0] - 1;
+  const double z0 = s.x[nA].z();
+  // Least squares z(t) = c0 + c1 t + c2 t^2 after a settling time (the elastic transient).
+  double S[5] = {0, 0, 0, 0, 0}, R[3] = {0, 0, 0};
+  double ta = 0, tb = 0, max_disp = 0, emax = 0, scale = 0, slipped_01 = -1, z01 = 0, drift = 0;
+  for (int i = 1; i <= steps; ++i) {
+    nf::step(m, s);
+    const double t = s.t, z = s.x[nA].z();
+    max_disp = std::max(max_disp, z0 - z);
+    if (slipped_01 < 0 && t >= 0.1) slipped_01 = s.slide.slipped[1], z01 = z;
+    if (slipped_01 >= 0) drift = std::max(drift, std::abs(z - z01));
+    if (t > 0.05) {
+      double p = 1;
+      for (int k = 0; k < 5; ++k) S[k] += p, p *= t;
+      R[0] += z, R[1] += z * t, R[2] += z * t * t;
+      ta += s.slide.tension[0];
+      tb += s.slide.tension[last];
+    }
+    if (i % 100 == 0) {
+      nf::sample_energy(m, s);
+      emax = std::max(emax, std::abs(s.energy.total() - e0));
+      scale = std::max(scale, s.energy.kinetic + s.energy.elastic + s.energy.dissipated());
+    }
+  }
+  Eigen::Matrix3d A;
+  A << S[0], S[1], S[2], S[1], S[2], S[3], S[2], S[3], S[4];
+  const Eigen::Vector3d c = A.ldlt().solve(Eigen::Vector3d(R[0], R[1], R[2]));
+  double total = 0;
+  for (double l : s.slide.rest) total += l;
+  return {-2 * c[2], tb > 0 ? ta / tb : 0, max_disp, s.slide.slipped[1] - slipped_01, drift,
+          std::abs(total - total0) / total0, scale > 0 ? emax / scale : 0};
+}
+
+const std::vector<std::array<double, 3>> kTwoCorners = {{-0.05, 0, 0}, {0.05, 0, 0}};  // wrap pi
+// One and a half turns around a square (wrap close to 3 pi), spiralling in y.
+const std::vector<std::array<double, 3>> kSpiral = {{-0.05, 0, 0.05},   {0.05, 0.01, 0.05},
+                                                     {0.05, 0.02, -0.05}, {-0.05, 0.03, -0.05},
+                                                     {-0.05, 0.04, 0.05}, {0.05, 0.05, 0.05}};
+
+TEST(SlidingCable, CapstanAtwoodAccelerationAndTensionRatio) {
+  for (const auto& corners : {kTwoCorners, kSpiral})
+    for (double mu : {0.0, 0.1, 0.2}) {
+      Atwood a{10, 4, mu, corners, ""};
+      const nf::Model m = build(a.scene());
+      const double E = std::exp(mu * total_wrap(m));
+      if (a.m1 <= a.m2 * E) continue;  // sticks: covered below
+      const AtwoodResult r = run_atwood(a, 0.6);
+      const double expect = kG * (a.m1 - a.m2 * E) / (a.m1 + a.m2 * E);
+      SCOPED_TRACE("mu = " + std::to_string(mu) + ", wrap = " + std::to_string(total_wrap(m)));
+      std::printf("[sliding] mu %.2f wrap %.4f rad: a = %.5f vs %.5f m/s^2 (%.2e), T ratio %.5f vs %.5f (%.2e), "
+                  "balance %.2e\n", mu, total_wrap(m), r.accel, expect, r.accel / expect - 1, r.ratio, E,
+                  r.ratio / E - 1, r.balance);
+      EXPECT_NEAR(r.accel, expect, 0.01 * expect);  // 1 %: the issue's tolerance
+      EXPECT_NEAR(r.ratio, E, 0.01 * E);
+      EXPECT_LT(r.balance, 5e-3);  // friction work enters the ledger
+    }
+}
+
+TEST(SlidingCable, AtwoodSticksWithinTheFrictionRatio) {
+  // m1/m2 = 1.5 < e^{0.3 pi} = 2.57: the masses hold. The cable starts at the mean of the
+  // two weights (from slack, the undamped loading vibration would take both tensions
+  // through zero, where any imbalance slips).
+  const AtwoodResult r = run_atwood({6, 4, 0.3, kTwoCorners, "pretension = 49.0\n"}, 0.5);
+  EXPECT_LT(r.max_disp, 1e-3);  // [m] loading transient of the stiff cable
+  EXPECT_LT(r.drift, 1e-4);     // [m] vibration about the loaded position only
+  EXPECT_EQ(r.slipped, 0.0);    // [m] nothing crosses the corners any more
+  // Just above the ratio it slides.
+  const double E = std::exp(0.3 * std::numbers::pi);
+  const AtwoodResult r2 = run_atwood({4 * E * 1.2, 4, 0.3, kTwoCorners, ""}, 0.5);
+  EXPECT_GT(r2.max_disp, 0.05);
+}
+
+TEST(SlidingCable, FrictionlessGivesOneTension) {
+  Atwood a{10, 4, 0.0, kSpiral, ""};
+  const nf::Model m = build(a.scene());
+  nf::State s = nf::make_state(m);
+  nf::compute_forces(m, s);
+  for (int i = 0; i < 20000; ++i) {
+    nf::step(m, s);
+    const double t0 = s.slide.tension[0];
+    for (double t : s.slide.tension) ASSERT_NEAR(t, t0, 1e-6 * std::max(1.0, t0)) << "step " << i;
+  }
+}
+
+TEST(SlidingCable, LengthConservedOver100000Steps) {
+  const AtwoodResult r = run_atwood({10, 4, 0.1, kSpiral, ""}, 1.0);  // 100,000 steps
+  EXPECT_LT(r.length_drift, 1e-13);  // round-off only
+}
+
+TEST(SlidingCable, PinnedPointLetsNothingThrough) {
+  const AtwoodResult r = run_atwood({10, 4, 0.0, kTwoCorners, "pinned = [\"C0\"]\n"}, 0.3);
+  EXPECT_EQ(r.slipped, 0.0);
+  EXPECT_LT(r.max_disp, 1e-3);  // the heavy side hangs on its own strand
+}
+
+// A frictionless mass on a cable between two anchors at different heights, in tilted
+// gravity, settles where the two tensions are equal and their sum balances the weight:
+// the point of the ellipse with foci at the anchors whose normal is the gravity direction.
+TEST(SlidingCable, FrictionlessMassSettlesOnTheEllipse) {
+  const std::string text = R"(
+[solver]
+dt = 1e-5
+gravity = [2.0, 0.0, -9.6]
+[[point]]
+name = "A"
+position = [0.0, 0.0, 0.0]
+[[point]]
+name = "B"
+position = [4.0, 0.0, 1.0]
+[[point]]
+name = "M"
+position = [1.0, 0.0, -1.5]
+mass = 20.0
+[[anchor]]
+point = "A"
+[[anchor]]
+point = "B"
+[[sliding_cable]]
+name = "rope"
+points = ["A", "M", "B"]
+diameter = 0.008
+linear_density = 0.0
+friction = 0.0
+[[phase]]
+name = "settle"
+type = "equilibrium"
+duration = 60.0
+damping = 4.0
+residual_tol = 1e-9
+)";
+  const nf::Model m = build(text);
+  nf::RunOptions o;
+  const nf::RunResult r = nf::run(m, o);
+  const nf::State& s = r.state;
+  const int M = 2;
+  const nf::Vec3 A = m.nodes.x0[0], B = m.nodes.x0[1], X = s.x[M];
+  const double t0 = s.slide.tension[0], t1 = s.slide.tension[1];
+  EXPECT_NEAR(t0, t1, 1e-8 * t0);
+  // On the ellipse: |XA| + |XB| equals the stretched cable length.
+  const double ea = m.sliding.ea[0];
+  const double stretched = (s.slide.rest[0] + s.slide.rest[1]) * (1 + t0 / ea);
+  EXPECT_NEAR((X - A).norm() + (X - B).norm(), stretched, 1e-9 * stretched);
+  // The bisector of the two cable directions is along gravity: the ellipse's normal.
+  const nf::Vec3 bis = ((A - X).normalized() + (B - X).normalized()).normalized();
+  EXPECT_GT(bis.dot(-m.gravity.normalized()), 1 - 1e-9);
+  // And the tension balances the weight.
+  EXPECT_NEAR(t0 * ((A - X).normalized() + (B - X).normalized()).norm(), 20.0 * m.gravity.norm(), 1e-6 * 200);
+}
+
+// A fast mass running along a frictionless cable towards an anchor: the short segment
+// stops at its minimum length instead of emptying, and nothing breaks.
+TEST(SlidingCable, LargeSlipStopsAtTheMinimumSegment) {
+  const std::string text = R"(
+[solver]
+dt = 1e-5
+gravity = [0.0, 0.0, 0.0]
+[[point]]
+name = "A"
+position = [0.0, 0.0, 0.0]
+[[point]]
+name = "B"
+position = [4.0, 0.0, 0.0]
+[[point]]
+name = "M"
+position = [2.0, 0.0, -0.2]
+mass = 5.0
+[[anchor]]
+point = "A"
+[[anchor]]
+point = "B"
+[[boulder]]
+name = "far"
+radius = 0.1
+mass = 1.0
+position = [100.0, 100.0, 100.0]
+[[sliding_cable]]
+name = "rope"
+points = ["A", "M", "B"]
+diameter = 0.008
+linear_density = 0.0
+friction = 0.0
+pretension = 1000.0
+[[phase]]
+name = "run"
+duration = 0.5
+)";
+  nf::Model m = build(text);
+  nf::State s = nf::make_state(m);
+  s.v[2] = nf::Vec3(-30, 0, 0);  // [m/s] along the cable, towards A
+  nf::compute_forces(m, s);
+  double lmin = 1e9;
+  for (int i = 0; i < 50000; ++i) {
+    nf::step(m, s);
+    ASSERT_TRUE(s.x[2].allFinite()) << "step " << i;
+    lmin = std::min(lmin, s.slide.rest[0]);
+  }
+  EXPECT_GE(lmin, m.sliding.rest_min[0] * (1 - 1e-12));
+  EXPECT_NEAR(s.slide.rest[0] + s.slide.rest[1], m.sliding.rest0[0] + m.sliding.rest0[1], 1e-12);
+}
+
+TEST(SlidingCable, CurtainSwitch) {
+  // A cable through a net node (kind net) and a plain point; NSL makes it plain bars.
+  const std::string base = R"(
+[solver]
+dt = 1e-5
+[[point]]
+name = "A"
+position = [0.0, 0.0, 0.0]
+[[point]]
+name = "P"
+position = [1.0, 0.0, 0.0]
+[[point]]
+name = "B"
+position = [2.0, 0.0, 0.0]
+[[anchor]]
+point = "A"
+[[anchor]]
+point = "B"
+[[sliding_cable]]
+name = "rope"
+points = ["A", "P", "B"]
+diameter = 0.008
+friction = 0.3
+[[phase]]
+name = "run"
+duration = 0.01
+)";
+  const nf::Model cef = build("curtain = \"CEF\"\n" + base);
+  EXPECT_EQ(cef.sliding.size(), 1);
+  EXPECT_DOUBLE_EQ(cef.sliding.mu[1], 0.3);
+  EXPECT_TRUE(cef.has(nf::kSlidingFriction));
+  const nf::Model cenf = build("curtain = \"CENF\"\n" + base);
+  EXPECT_DOUBLE_EQ(cenf.sliding.mu[1], 0.0);
+  EXPECT_TRUE(cenf.has(nf::kSliding));
+  EXPECT_FALSE(cenf.has(nf::kSlidingFriction));
+  const nf::Model nce = build("curtain = \"NCE\"\n" + base);  // P is not a net node: slides
+  EXPECT_EQ(nce.sliding.size(), 1);
+  const nf::Model nsl = build("curtain = \"NSL\"\n" + base);
+  EXPECT_EQ(nsl.sliding.size(), 0);
+  EXPECT_EQ(nsl.bars.size(), 2);
+  EXPECT_FALSE(nsl.has(nf::kSliding));
+  // The sliding stage never runs without sliding cables.
+  nf::RunOptions o;
+  const nf::RunResult r = nf::run(nsl, o);
+  EXPECT_EQ(nsl.force_kernels.size(), 1u);  // bars only
+  EXPECT_TRUE(r.completed);
+}
+
+}  // namespace
