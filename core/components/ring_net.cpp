@@ -28,8 +28,12 @@
 // force; it is what is compared with the ultimate tension, so that in 2-point traction
 // (force = 2 x strand tension) the ring breaks at 2 T_ult, as tests define T_ult. With T
 // alone the bending force would add to the rupture load (2 T_ult + the flattening force).
-// A broken ring carries nothing; the elastic energy it held goes to the ledger's
-// net_plastic term (which holds the plastic work of the linkages and this rupture energy).
+// A broken ring carries nothing (its nodes stay, shared with its neighbours); the energy
+// it releases goes to the ledger's net_plastic term, which holds the plastic work of the
+// linkages and these rupture energies: its elastic energy at the breaking configuration,
+// plus the kinetic energy the closing half-kick of its forces would have given its nodes
+// (the integrator's share of a force that vanishes within a step; without it the ledger
+// drifts by about v f dt / 2 per node and rupture, 0.8 % in a 100 m/s test at 1e-5 s).
 //
 // Energy. Plastic work per increment is exact for the bilinear law:
 // fy |d ep| + hp (ep_new^2 - ep_old^2) / 2 (the second term is the energy locked in the
@@ -257,8 +261,9 @@ void build(Table& root, ModelBuilder& b) {
       t.error("type", "unknown ring type '" + type + "' (known: " + known + ")");
       continue;
     }
-    if (!(u.norm() > 0) || !(v.norm() > 0)) {
-      t.error(u.norm() > 0 ? "v" : "u", "expected a non-zero direction");
+    const bool u_ok = u.norm() > 0 && std::isfinite(u.norm()), v_ok = v.norm() > 0 && std::isfinite(v.norm());
+    if (!u_ok || !v_ok) {
+      t.error(u_ok ? "v" : "u", "expected a non-zero direction of finite length");
       continue;
     }
     u.normalize();
@@ -268,8 +273,8 @@ void build(Table& root, ModelBuilder& b) {
       continue;
     }
     const long n_ring = static_cast<long>(net.rows) * net.rings_per_row;
-    if (n_ring > 4000000) {
-      t.error("rows", "net too large (more than 4,000,000 rings)");
+    if (n_ring > 1000000) {
+      t.error("rows", "net too large (more than 1,000,000 rings)");
       continue;
     }
     const RingType& rt = rn.types[ti];
@@ -412,22 +417,31 @@ void forces(const Model& m, State& s) {
         peak_ring = r;
       }
     }
+    Vec3 fn[4] = {Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
+    for (int k = 0; k < 6; ++k) {
+      if (!(len[k] > 0)) continue;
+      const Vec3 fe = ((k < 4 ? fk[k] + tp : fk[k]) / len[k]) * d[k];
+      fn[kA[k]] += fe;
+      fn[kB[k]] -= fe;
+    }
     if (rupture_on && tau > t.ultimate_tension) {
-      // The ring breaks: it carries nothing from now on; its elastic energy is released.
+      // The ring breaks: it carries nothing from now on. The energy released is its elastic
+      // energy here plus the kinetic energy the closing half-kick of its forces would have
+      // given its nodes (what the integrator no longer does; O(dt), but at a rupture the
+      // force jump is large): 1/2 m (|v + h f/(2m)|^2 - |v|^2), v the half-step velocity.
       broken[r] = 1;
       st.broken_t[r] = s.t;
       ++st.n_broken;
-      work += ring_elastic(rn, r, x, ep);
+      double released = ring_elastic(rn, r, x, ep);
+      for (int i = 0; i < 4; ++i) {
+        const double w = s.inv_mass[q[i]];
+        if (w > 0) released += 0.5 * m.dt * s.v[q[i]].dot(fn[i]) + 0.125 * m.dt * m.dt * w * fn[i].squaredNorm();
+      }
+      work += released;
       perim[r] = tension[r] = 0;
       continue;
     }
-    for (int k = 0; k < 6; ++k) {
-      if (!(len[k] > 0)) continue;
-      const double c = (k < 4 ? fk[k] + tp : fk[k]) / len[k];
-      const Vec3 fe = c * d[k];
-      f[q[kA[k]]] += fe;
-      f[q[kB[k]]] -= fe;
-    }
+    for (int i = 0; i < 4; ++i) f[q[i]] += fn[i];
   }
   st.peak_all = peak_all;
   st.peak_ring = peak_ring;

@@ -176,15 +176,28 @@ double solve(const Model& m, State& s, int c) {
     return st.rest[k] + sig[k] - (k + 1 < e ? sig[k + 1] : 0.0);
   };
   auto tension = [&](int k, double l) { return len[k] > l ? ea * (len[k] - l) / l : 0.0; };
+  // Largest capstan residual over the slipping points at the current sigma [N].
+  auto residual_max = [&]() {
+    double r = 0;
+    for (int k = f + 1; k < e; ++k) {
+      if (slip[k] != 1 && slip[k] != -1) continue;
+      const double tl = tension(k - 1, rest_of(k - 1)), th = tension(k, rest_of(k));
+      r = std::max(r, std::abs(slip[k] == 1 ? th - ex[k] * tl : tl - ex[k] * th));
+    }
+    return r;
+  };
 
   // Active set: a point slips when the law is violated; 2 marks a point held at a bound.
   double tmax = 0;
   for (int k = f; k < e; ++k) tmax = std::max(tmax, tension(k, st.rest[k]));
   // [N] relative to the peak tension, floored at the round-off of EA (L - l) / l.
   const double tol = 1e-10 * tmax + 100 * std::numeric_limits<double>::epsilon() * ea;
-  for (int k = f + 1; k < e; ++k) slip[k] = 0;
+  // Warm start from the previous step's slipping points (held ones start free again).
+  for (int k = f + 1; k < e; ++k)
+    if (slip[k] == 2 || sc.mu[k] < 0) slip[k] = 0;
   int iters = 0;
   bool dirty = false;  // the active set changed since the last solve
+  for (int k = f + 1; k < e && !dirty; ++k) dirty = slip[k] != 0;
   for (int pass = 0; pass < 16; ++pass) {
     for (int k = f + 1; k < e; ++k) {
       if (sc.mu[k] < 0 || slip[k] != 0) continue;
@@ -200,9 +213,9 @@ double solve(const Model& m, State& s, int c) {
       for (int k = f; k < e; ++k) {
         const double l = rest_of(k);
         st.work[k] = tension(k, l);                         // T_k
-        // dT_k/dl_k of the taut branch even where the segment is slack: the Jacobian stays
-        // regular when a Newton step overshoots into slack (semi-smooth Newton).
-        st.dT[k] = -ea * std::max(len[k], l) / (l * l);
+        // dT_k/dl_k; a slack segment keeps a tiny stiffness so the Jacobian stays regular
+        // when two points drain one segment into slack neighbours (semi-smooth Newton).
+        st.dT[k] = -ea * std::max(len[k], l) / (l * l) * (len[k] > l ? 1.0 : 1e-6);
       }
       const double* T = st.work.data();
       const double* D = st.dT.data();
@@ -255,6 +268,14 @@ double solve(const Model& m, State& s, int c) {
         }
       }
       for (int k = f + 1; k < e; ++k) sig[k] += alpha * st.res[k];
+      // Backtracking: the residual is only piecewise smooth (segments going slack), so a
+      // full Newton step can cycle; halve it until the largest residual falls.
+      double rnew = residual_max();
+      for (int bt = 0; bt < 12 && rnew > rmax; ++bt) {
+        alpha *= 0.5;
+        for (int k = f + 1; k < e; ++k) sig[k] -= alpha * st.res[k];
+        rnew = residual_max();
+      }
       if (limit >= 0) {
         // Hold whichever neighbouring point pours material out of the short segment.
         if (limit > f && slip[limit] == -1) slip[limit] = 2;

@@ -8,6 +8,8 @@
 #include "io/json_file.h"
 #include "io/run_file.h"
 #include "io/xdmf.h"
+#include "components/dissipator.h"
+#include "components/post.h"
 #include "components/registry.h"
 #include "netfall/version.h"
 #include "step/energy.h"
@@ -208,6 +210,8 @@ RunResult run(const Model& m, const RunOptions& opt) {
     double residual = -1;  // [-] max out-of-balance force over the largest weight
     double wmax = 0;
     for (int i = 0; i < m.nodes.size(); ++i) wmax = std::max(wmax, m.nodes.mass[i] * m.gravity.norm());
+    if (m.posts.size() > 0) post::begin_phase(s);
+    const std::vector<double> plastic_start = s.dissipator.plastic;
     if (opt.progress) opt.progress->phase_start(p, k, static_cast<int>(m.phases.size()));
     const auto phase_wall0 = Clock::now();
     auto last_update = phase_wall0;
@@ -282,11 +286,28 @@ RunResult run(const Model& m, const RunOptions& opt) {
       pj["boulder_stopped"] = nullptr;
     }
     if (residual >= 0) pj["residual_rel"] = residual;
-    pj["devices"] = nlohmann::json::object();
+    // Dissipators: elongation (plastic, cumulative) by name, and the details.
+    nlohmann::json dev = nlohmann::json::object(), dev_detail = nlohmann::json::object();
+    for (int d = 0; d < m.dissipators.size(); ++d) {
+      const std::string& dn = m.dissipators.name[d];
+      dev[dn] = s.dissipator.plastic[d];
+      dev_detail[dn] = {{"elongation_m", s.dissipator.plastic[d]},
+                        {"phase_elongation_m", s.dissipator.plastic[d] - plastic_start[d]},
+                        {"stroke_m", std::isfinite(m.dissipators.stroke[d]) ? nlohmann::json(m.dissipators.stroke[d])
+                                                                             : nlohmann::json(nullptr)},
+                        {"stroke_used", std::isfinite(m.dissipators.stroke[d])
+                                            ? nlohmann::json(s.dissipator.plastic[d] / m.dissipators.stroke[d])
+                                            : nlohmann::json(nullptr)},
+                        {"peak_elongation_m", s.dissipator.peak[d]},
+                        {"dissipated_J", s.dissipator.work[d]},
+                        {"broken", s.dissipator.broken[d] != 0}};
+    }
+    pj["devices"] = dev;
+    pj["device_details"] = dev_detail;
     nlohmann::json sj = nlohmann::json::object();
     for (int n = 0; n < ns; ++n) sj[m.sensors.name[n]] = {{"max_tension_N", sensor_max[n]}};
     pj["sensors"] = sj;
-    pj["posts"] = nlohmann::json::object();
+    pj["posts"] = m.posts.size() > 0 ? post::phase_measures(m, s) : nlohmann::json::object();
     pj["energy"] = ledger_json(s.energy, w.e0, w.rel());
     phases.push_back(pj);
   }
@@ -314,6 +335,23 @@ RunResult run(const Model& m, const RunOptions& opt) {
   j["effects"] = eff;
   j["energy"] = ledger_json(s.energy, w.e0, w.rel());
   j["phases"] = phases;
+  // Where the physics left the components' range, in words.
+  nlohmann::json warnings = nlohmann::json::array();
+  if (m.posts.size() > 0) {
+    j["posts"] = post::measures(m, s);
+    for (auto it = j["posts"].begin(); it != j["posts"].end(); ++it)
+      if (it.value().value("buckling", false))
+        warnings.push_back("post '" + it.key() + "': compression " +
+                           std::to_string(it.value()["max_compression_N"].get<double>()) + " N exceeds P_cr " +
+                           std::to_string(it.value()["P_cr_N"].get<double>()) + " N (Euler buckling)");
+  }
+  for (int d = 0; d < m.dissipators.size(); ++d) {
+    if (s.dissipator.broken[d])
+      warnings.push_back("dissipator '" + m.dissipators.name[d] + "': stroke exhausted, the device broke");
+    else if (s.dissipator.plastic[d] >= m.dissipators.stroke[d])
+      warnings.push_back("dissipator '" + m.dissipators.name[d] + "': end of stroke reached (blockage)");
+  }
+  j["warnings"] = warnings;
   nlohmann::json calls = nlohmann::json::object();
   for (int st = 0; st < kStageCount; ++st) calls[kStageName[st]] = s.stats.calls[st];
   j["stage_calls"] = calls;

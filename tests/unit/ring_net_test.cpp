@@ -30,6 +30,7 @@
 #include "components/ring_net.h"
 #include "model/builder.h"
 #include "model/state.h"
+#include "procedures/runner.h"
 #include "scene/reader.h"
 #include "step/energy.h"
 #include "step/stable_dt.h"
@@ -42,6 +43,7 @@ constexpr double kPi = std::numbers::pi;
 constexpr double kSqrt2 = std::numbers::sqrt2;
 constexpr double kDt = 1e-5;         // [s] the reference runs' step
 constexpr double kSpeed = 0.02;      // [m/s] cross-head speed
+constexpr double kPanelSpeed = 0.05; // [m/s] for the 3 x 3 panel (longer pulls)
 constexpr double kDampRate = 500;    // [1/s] mass-proportional (quasi-static pulls)
 
 std::string fmt(double x) {
@@ -139,14 +141,29 @@ double force_at(const std::vector<Pt>& c, double u) {
 // Largest drop of the force along a curve before index `end` (monotonicity check).
 double largest_drop(const std::vector<Pt>& c, size_t end) {
   double fmax = -kInf, drop = 0;
-  size_t at = 0;
   for (size_t i = 0; i < end && i < c.size(); ++i) {
     fmax = std::max(fmax, c[i].force);
-    if (fmax - c[i].force > drop) { drop = fmax - c[i].force; at = i; }
+    drop = std::max(drop, fmax - c[i].force);
   }
-  if (getenv("RING_DEBUG"))
-    for (size_t i = at > 60 ? at - 60 : 0; i < std::min(c.size(), at + 20); i += 2)
-      std::printf("   dbg %zu pull %.5f force %.1f perim %.1f tau %.1f\n", i, c[i].pull, c[i].force, c[i].perim, c[i].tau);
+  return drop;
+}
+
+// Largest drop of the force averaged over bins of `bin` [m] of pull, before index `end`:
+// the trend of a curve carrying high-frequency noise (a stiff, taut net vibrating).
+double binned_drop(const std::vector<Pt>& c, size_t end, double bin) {
+  std::vector<double> sum, cnt;
+  for (size_t i = 0; i < end && i < c.size(); ++i) {
+    const size_t k = static_cast<size_t>(std::max(0.0, c[i].pull) / bin);
+    if (k >= sum.size()) sum.resize(k + 1, 0), cnt.resize(k + 1, 0);
+    sum[k] += c[i].force;
+    cnt[k] += 1;
+  }
+  double fmax = -kInf, drop = 0;
+  for (size_t k = 0; k < sum.size(); ++k)
+    if (cnt[k] > 0) {
+      fmax = std::max(fmax, sum[k] / cnt[k]);
+      drop = std::max(drop, fmax - sum[k] / cnt[k]);
+    }
   return drop;
 }
 
@@ -165,9 +182,9 @@ struct Traction {
   size_t i_rupture = 0;    // index in curve
 };
 
-Traction monotone(Rig& rig) {
+Traction monotone(Rig& rig, double speed = kSpeed) {
   Traction t;
-  rig.run(kSpeed, [&] { return rig.s.ring.n_broken > 0; }, 4000000, 20);
+  rig.run(speed, [&] { return rig.s.ring.n_broken > 0; }, 4000000, 20);
   t.curve = rig.curve;
   for (size_t i = 0; i < t.curve.size(); ++i) {
     const Pt& p = t.curve[i];
@@ -389,7 +406,9 @@ ultimate_tension = 20e3
   EXPECT_TRUE(has(e, "ring_net[0].type: unknown ring type 'R300' (known: R275, R350)")) << e;
   e = scene_error(scene(1, 1, "mine", {}, own + "side_hardening = 1e12\n"));
   EXPECT_TRUE(has(e, "ring_type[0].side_hardening: expected a post-yield stiffness below")) << e;
-  e = scene_error(scene(1, 1, "mine", {}, own + "windings = 0\n"));
+  std::string zero = own;
+  zero.replace(zero.find("windings = 5"), 12, "windings = 0");
+  e = scene_error(scene(1, 1, "mine", {}, zero));
   EXPECT_TRUE(has(e, "ring_type[0].windings")) << e;
   e = scene_error(scene(1, 1, "mine", {}, own + "wire_diameters = 0.003\n"));
   EXPECT_TRUE(has(e, "wire_diameters")) << e;
@@ -399,6 +418,12 @@ ultimate_tension = 20e3
   bad.replace(bad.find("v = [0.0, 1.0, 0.0]"), 19, "v = [0.5, 1.0, 0.0]");
   e = scene_error(bad);
   EXPECT_TRUE(has(e, "ring_net[0].v: u and v must be perpendicular")) << e;
+  bad = scene(1, 1, "R275", {});
+  bad.replace(bad.find("u = [1.0, 0.0, 0.0]"), 19, "u = [0.0, 0.0, 0.0]");
+  e = scene_error(bad);
+  EXPECT_TRUE(has(e, "ring_net[0].u: expected a non-zero direction")) << e;
+  e = scene_error(scene(2000, 1000, "R275", {}));
+  EXPECT_TRUE(has(e, "net too large")) << e;
   // Two nets with the same name, and a net whose node names clash with a point.
   std::string two = scene(1, 1, "R275", {});
   two += "[[ring_net]]\nname = \"net\"\ntype = \"R275\"\nrows = 1\nrings_per_row = 1\norigin = [5.0, 0.0, 0.0]\n";
@@ -410,6 +435,41 @@ ultimate_tension = 20e3
   EXPECT_EQ(scene_error(scene(1, 1, "R275", {"net[0,0]", "net[1,1]"})), "");
   e = scene_error(scene(1, 1, "R275", {"net[2,0]"}));
   EXPECT_TRUE(has(e, "unknown point 'net[2,0]'")) << e;
+}
+
+TEST(RingNetBuild, ShippedDefaults) {
+  // The documented default sets (ring_net_calibration.md).
+  for (const RingType* t : {&r275(), &r350()}) {
+    const double D = t->diameter;
+    const double area = t->windings * kPi * t->wire_diameter * t->wire_diameter / 4;
+    EXPECT_NEAR(t->bundle_area, area, 1e-18);
+    EXPECT_NEAR(t->wire_length, kPi * D, 1e-15);
+    EXPECT_NEAR(t->perimeter.k, t->wire_youngs * area / (kPi * D), 1e-6);
+    EXPECT_EQ(t->perimeter.fy, kInf);
+    EXPECT_NEAR(t->mass, 7850 * kPi * D * area, 1e-15);
+    // Bending yields sized from the flattening force: sides 40 %, diagonals 10 % of
+    // F_flat = 8 % x (d_w/D over R275's) x 2 T_ult; elastic limit at 1 % strain.
+    const double f_flat = 0.08 * (t->wire_diameter / D) / (0.002 / 0.275) * 2 * t->ultimate_tension;
+    EXPECT_NEAR(t->side.fy, 0.40 * f_flat, 1e-9);
+    EXPECT_NEAR(t->diagonal.fy, 0.10 * f_flat, 1e-9);
+    EXPECT_NEAR(t->side.fy / t->side.k, 0.01 * D / kSqrt2, 1e-15);
+    EXPECT_NEAR(t->diagonal.fy / t->diagonal.k, 0.01 * D, 1e-15);
+    std::printf("[ring_net] %s: D %.3f m, %d x %.1f mm wire (A %.2f mm^2, %.0f MPa at T_ult), T_ult %.1f kN, "
+                "ring mass %.4f kg\n", t->name.c_str(), D, t->windings, 1e3 * t->wire_diameter,
+                1e6 * t->bundle_area, 1e-6 * t->ultimate_tension / t->bundle_area, 1e-3 * t->ultimate_tension,
+                t->mass);
+    std::printf("[ring_net] %s: perimeter k %.4g N/m; side k %.4g N/m, fy %.1f N, k2 %.4g N/m; diagonal k "
+                "%.4g N/m, fy %.1f N, k2 %.4g N/m\n", t->name.c_str(), t->perimeter.k, t->side.k, t->side.fy,
+                t->side.k2, t->diagonal.k, t->diagonal.fy, t->diagonal.k2);
+  }
+  EXPECT_EQ(r275().ultimate_tension, 23.3e3);
+  EXPECT_EQ(r275().windings, 4);
+  EXPECT_EQ(r275().wire_diameter, 0.002);
+  EXPECT_EQ(r350().windings, 5);
+  EXPECT_EQ(r350().wire_diameter, 0.003);
+  // R350: R275's measured ultimate scaled by the bundle area.
+  EXPECT_NEAR(r350().ultimate_tension, 23.3e3 * r350().bundle_area / r275().bundle_area, 1e-6);
+  EXPECT_EQ(ring_net::builtin("R300"), nullptr);
 }
 
 // ---------------------------------------------------------------- single ring
@@ -504,6 +564,18 @@ TEST(RingNetSingle, TwoPointResidualDeformation) {
   EXPECT_EQ(el.s.energy.net_plastic, 0);
 }
 
+TEST(RingNetSingle, RuptureSwitchedOff) {
+  // [effects] rupture = false: the ring holds past its ultimate tension; the peak is kept.
+  const double tu = r275().ultimate_tension;
+  Rig rig = two_point("R275", "[effects]\nrupture = false\n");
+  ASSERT_FALSE(rig.m.has(kRupture));
+  rig.run(kSpeed, [&] { return rig.force() > 3 * tu; });
+  EXPECT_EQ(rig.s.ring.n_broken, 0);
+  EXPECT_GT(rig.s.ring.peak_all, 1.4 * tu);
+  EXPECT_EQ(rig.s.ring.peak[0], rig.s.ring.peak_all);
+  EXPECT_NEAR(rig.force(), 2 * rig.s.ring.tension[0], 0.03 * rig.force());
+}
+
 TEST(RingNetSingle, FourPointTraction) {
   // SW and SE held, NW and NE pulled together across the ring (+v): the ring is stretched
   // into a rectangle of fixed width D/sqrt(2), which reaches the wire length when its
@@ -594,7 +666,7 @@ PanelCurve panel(bool along) {
   }
   Rig rig(scene(3, 3, "R275", anchors), movers, along ? Vec3(1, 0, 0) : Vec3(0, 1, 0));
   PanelCurve pc;
-  pc.t = monotone(rig);
+  pc.t = monotone(rig, kPanelSpeed);
   pc.n_movers = static_cast<int>(movers.size());
   return pc;
 }
@@ -609,25 +681,36 @@ TEST(RingNetPanel, AlongAndAcrossDiffer) {
   for (double u : {0.02, 0.05, 0.1, 0.15, 0.2, 0.25, 0.3})
     std::printf("[ring_net]   pull %.3f m: along %8.0f N, across %8.0f N\n", u, force_at(a.t.curve, u),
                 force_at(c.t.curve, u));
-  // Both end at a ring rupture, at forces of the order of the ring strength x the number of
-  // strands across the panel.
-  EXPECT_GT(a.t.f_rupture, 2 * tu);
-  EXPECT_GT(c.t.f_rupture, 2 * tu);
-  // The curves differ: the rupture force, the pull at rupture and the force at equal pull.
-  EXPECT_GT(std::abs(c.t.f_rupture / a.t.f_rupture - 1), 0.2);
-  EXPECT_GT(std::abs(c.t.u_rupture / a.t.u_rupture - 1), 0.2);
-  EXPECT_LT(largest_drop(a.t.curve, a.t.i_rupture + 1), 0.01 * a.t.f_rupture);
-  EXPECT_LT(largest_drop(c.t.curve, c.t.i_rupture + 1), 0.01 * c.t.f_rupture);
+  // Along the rows, every cut across the panel through a middle-row ring crosses that ring
+  // alone: the panel is at most as strong as one ring pulled by its two strands, 2 T_ult
+  // (less when the two strands share the load unevenly). Across, a cut through the middle
+  // row crosses its 3 rings (6 strands, shared unevenly).
+  report("3x3 along: first rupture force [N]", a.t.f_rupture, 2 * tu, 0.15);
+  EXPECT_GT(a.t.f_rupture, 0.85 * 2 * tu);
+  EXPECT_LT(a.t.f_rupture, 1.05 * 2 * tu);
+  EXPECT_GT(c.t.f_rupture, 4 * tu);
+  EXPECT_LT(c.t.f_rupture, 6 * tu * 1.05);
+  // The curves differ: the rupture force, the pull at rupture and the force at equal pull
+  // (along the rows the rings first turn about their contact points: a long soft phase).
+  EXPECT_GT(c.t.f_rupture / a.t.f_rupture, 1.5);
+  EXPECT_GT(a.t.u_rupture / c.t.u_rupture, 2.0);
+  for (double u : {0.05, 0.1, 0.2}) EXPECT_GT(force_at(c.t.curve, u), 2 * force_at(a.t.curve, u)) << u;
+  // Both rise monotonically (trend over 5 mm bins, within 1 % of the peak).
+  const double da = binned_drop(a.t.curve, a.t.i_rupture + 1, 0.005);
+  const double dc = binned_drop(c.t.curve, c.t.i_rupture + 1, 0.005);
+  std::printf("[ring_net] 3x3 panel: largest drop of the 5 mm trend: along %.0f N, across %.0f N\n", da, dc);
+  EXPECT_LT(da, 0.01 * a.t.f_rupture);
+  EXPECT_LT(dc, 0.01 * c.t.f_rupture);
 }
 
 // ---------------------------------------------------------------- energy, stability, cost
 
-TEST(RingNetDynamics, EnergyBalanceWithPlasticityAndRupture) {
-  // A 4 x 4 R275 panel hanging in the xz plane from its top border, with gravity, thrown
-  // down at 25 m/s: the rings flatten (plastic work), tighten and some break (their elastic
-  // energy is released into net_plastic). The ledger must close within 0.5 %.
-  std::string text = R"([solver]
-dt = 2e-6
+// A 4 x 4 R275 panel hanging in the xz plane from its top border, with gravity, thrown down
+// at 100 m/s (6 kJ): the rings flatten (plastic work), tighten and some break (their elastic
+// energy is released into net_plastic). Returns the ledger's largest |E(t) - E(0)| over the
+// largest energy in play (as the runner's balance_error_rel), over 40 ms.
+double dynamic_panel_balance(double dt, State* out = nullptr) {
+  std::string text = "[solver]\ndt = " + fmt(dt) + R"(
 gravity = [0.0, 0.0, -9.81]
 [[ring_net]]
 name = "net"
@@ -642,32 +725,44 @@ v = [0.0, 0.0, 1.0]
   for (int q : probe.rings.nets[0].top) text += "[[anchor]]\npoint = \"" + probe.nodes.name[q] + "\"\n";
   text += "[[phase]]\nname = \"p\"\nduration = 1.0\n";
   const Model m = model_of(text);
-  ASSERT_TRUE(m.has(kPlasticity) && m.has(kRupture) && m.has(kGravity));
+  EXPECT_TRUE(m.has(kPlasticity) && m.has(kRupture) && m.has(kGravity));
   State s = make_state(m);
   for (int i = 0; i < m.nodes.size(); ++i)
-    if (s.inv_mass[i] > 0) s.v[i] = Vec3(0, 0, -25);
+    if (s.inv_mass[i] > 0) s.v[i] = Vec3(0, 0, -100);
   compute_forces(m, s);
   sample_energy(m, s);
-  const double e0 = s.energy.total(), grav0 = s.energy.gravitational;
-  double scale = 0, err = 0, kin0 = s.energy.kinetic;
-  for (int k = 0; k < 20000; ++k) {  // 40 ms
+  const double e0 = s.energy.total(), grav0 = s.energy.gravitational, kin0 = s.energy.kinetic;
+  double scale = 0, err = 0;
+  const int n = static_cast<int>(std::lround(0.04 / dt));
+  for (int k = 0; k < n; ++k) {
     step(m, s);
-    if (k % 20 == 0) {
-      sample_energy(m, s);
-      const Ledger& L = s.energy;
-      scale = std::max(scale, L.kinetic + L.elastic + L.dissipated() + std::abs(L.gravitational - grav0));
-      err = std::max(err, std::abs(L.total() - e0));
-    }
+    sample_energy(m, s);
+    const Ledger& L = s.energy;
+    scale = std::max(scale, L.kinetic + L.elastic + L.dissipated() + std::abs(L.gravitational - grav0));
+    err = std::max(err, std::abs(L.total() - e0));
   }
-  sample_energy(m, s);
   const Ledger& L = s.energy;
-  std::printf("[ring_net] dynamic panel: kinetic %.1f -> %.1f J, elastic %.1f J, net_plastic %.1f J, "
-              "gravity %.1f J, %d rings broken, peak ring tension %.0f N\n",
-              kin0, L.kinetic, L.elastic, L.net_plastic, L.gravitational, s.ring.n_broken, s.ring.peak_all);
-  std::printf("[ring_net] dynamic panel: energy balance error %.3g %% of %.1f J\n", 100 * err / scale, scale);
-  EXPECT_GT(L.net_plastic, 0.3 * kin0);
+  std::printf("[ring_net] dynamic panel, dt %.0e s: kinetic %.1f -> %.1f J, elastic %.1f J, net_plastic %.1f J, "
+              "gravity %.1f J, %d rings broken, peak ring tension %.0f N; balance error %.3g %%\n",
+              dt, kin0, L.kinetic, L.elastic, L.net_plastic, L.gravitational - grav0, s.ring.n_broken,
+              s.ring.peak_all, 100 * err / scale);
+  if (out) *out = s;
+  return err / scale;
+}
+
+TEST(RingNetDynamics, EnergyBalanceWithPlasticityAndRupture) {
+  State s;
+  const double fine = dynamic_panel_balance(2e-6, &s);
   EXPECT_GT(s.ring.n_broken, 0);
-  EXPECT_LT(err / scale, 5e-3);
+  EXPECT_GT(s.energy.net_plastic, 0.5 * 5965);
+  EXPECT_NEAR(s.ring.peak_all, r275().ultimate_tension, 0.05 * r275().ultimate_tension);
+  for (int r = 0; r < 16; ++r) {
+    if (s.ring.broken[r]) EXPECT_LT(s.ring.broken_t[r], 0.04);
+    else EXPECT_EQ(s.ring.broken_t[r], kInf);
+  }
+  EXPECT_LT(fine, 5e-3);
+  // At the reference step too.
+  EXPECT_LT(dynamic_panel_balance(1e-5), 5e-3);
 }
 
 TEST(RingNetDynamics, StableStepBound) {
@@ -677,7 +772,8 @@ TEST(RingNetDynamics, StableStepBound) {
   const StableStep st = estimate_stable_step(m0);
   std::printf("[ring_net] R275 single ring: dt_critical %.3g s (%s)\n", st.dt_critical, st.element.c_str());
   EXPECT_GT(st.dt_critical, 1e-5);  // the reference step works
-  EXPECT_NE(st.element.find("perimeter of ring r0 c0 of ring net 'net'"), std::string::npos);
+  EXPECT_NE(st.element.find("perimeter (4 E A / (pi D)) of ring r0 c0 of ring net 'net'"), std::string::npos)
+      << st.element;
   const Model m16 = model_of(scene(16, 12, "R275", {}));
   const StableStep s16 = estimate_stable_step(m16);
   std::printf("[ring_net] R275 module: dt_critical %.3g s\n", s16.dt_critical);
@@ -731,12 +827,43 @@ duration = 1.0
 
 // ---------------------------------------------------------------- template scenes
 
-TEST(RingNetTemplates, ShippedScenesBuild) {
-  for (const char* name : {"ring_two_point.toml", "ring_panel.toml"}) {
-    const std::string path = std::string(NETFALL_SOURCE_DIR) + "/templates/scenes/" + name;
-    SceneDoc doc = SceneDoc::load(path);
-    const Model m = build_model(doc);
-    EXPECT_GT(m.rings.size(), 0) << name;
+TEST(RingNetTemplates, ShippedScenesRun) {
+  auto load = [](const char* name) {
+    SceneDoc doc = SceneDoc::load(std::string(NETFALL_SOURCE_DIR) + "/templates/scenes/" + name);
+    return build_model(doc);
+  };
+  // 2-point traction by a hanging 2000 kg load: at rest in the tensile phase, ring tension
+  // m g / 2, flattened to about pi D / 2 between the pulled points.
+  {
+    const Model m = load("ring_two_point.toml");
+    const RunResult r = run(m, RunOptions{});
+    ASSERT_TRUE(r.completed) << r.message;
+    const State& s = r.state;
+    const double mg = 2000 * 9.81, D = 0.275;
+    const double span = (s.x[m.rings.node[2]] - s.x[m.rings.node[0]]).norm();
+    std::printf("[ring_net] ring_two_point.toml: ring tension %.0f N (m g / 2 = %.0f N), SW-NE %.4f m "
+                "(pi D / 2 = %.4f m), net_plastic %.1f J, balance error %.2g\n", s.ring.tension[0], mg / 2, span,
+                kPi * D / 2, s.energy.net_plastic, r.summary["energy"]["balance_error_rel"].get<double>());
+    EXPECT_NEAR(s.ring.tension[0], mg / 2, 0.03 * mg / 2);
+    EXPECT_NEAR(span, kPi * D / 2, 0.03 * kPi * D / 2);
+    EXPECT_EQ(s.ring.n_broken, 0);
+    EXPECT_GT(s.energy.net_plastic, 0);
+  }
+  // 3 x 3 panel under a 1500 kg load: at rest, intact, the top border carrying the weight.
+  {
+    const Model m = load("ring_panel.toml");
+    const RunResult r = run(m, RunOptions{});
+    ASSERT_TRUE(r.completed) << r.message;
+    const State& s = r.state;
+    double up = 0, weight = 0;
+    for (int a = 0; a < m.anchors.size(); ++a) up += s.reaction[a].z();
+    for (double x : m.nodes.mass) weight += x * 9.81;
+    std::printf("[ring_net] ring_panel.toml: anchors carry %.0f N of %.0f N, peak ring tension %.0f N, "
+                "net_plastic %.1f J, balance error %.2g\n", up, weight, s.ring.peak_all, s.energy.net_plastic,
+                r.summary["energy"]["balance_error_rel"].get<double>());
+    EXPECT_NEAR(up, weight, 0.01 * weight);
+    EXPECT_EQ(s.ring.n_broken, 0);
+    EXPECT_GT(s.energy.net_plastic, 0);
   }
 }
 

@@ -206,8 +206,11 @@ const std::vector<Base>& bases() {
     std::vector<fs::path> files;
     for (const auto& e : fs::directory_iterator(fs::path(NETFALL_SOURCE_DIR) / "templates" / "scenes"))
       if (e.path().extension() == ".toml") files.push_back(e.path());
+    // tests/scenes/fuzz_*.toml are this test's; NETFALL_FUZZ_ALL_SCENES=1 adds the other
+    // test scenes too (their keys may still change while their components are written).
+    const bool all_tests = std::getenv("NETFALL_FUZZ_ALL_SCENES") != nullptr;
     for (const auto& e : fs::directory_iterator(fs::path(NETFALL_SOURCE_DIR) / "tests" / "scenes"))
-      if (e.path().extension() == ".toml" && e.path().stem().string().rfind("fuzz_", 0) == 0)
+      if (e.path().extension() == ".toml" && (all_tests || e.path().stem().string().rfind("fuzz_", 0) == 0))
         files.push_back(e.path());
     std::sort(files.begin(), files.end());  // deterministic order, whatever the file system
     std::vector<Base> out;
@@ -648,7 +651,7 @@ struct Result {
   int out = kFailed;
   double secs = 0, build_secs = 0;  // all of it, and parse + overrides + build
   std::string complaint, detail;       // why it failed, and the message or state
-  std::vector<std::string> file_only;  // SceneError lines that name no line:column
+  std::vector<std::string> kinds;  // SceneError lines without names and numbers ("@ ": has line:col)
 };
 
 // Tries one case: parse, overrides, build, run (200 steps, no files). Pure: no gtest.
@@ -710,17 +713,30 @@ Result evaluate(const Case& c) {
     for (const std::string& msg : e.messages)
       if (msg.find('\n') != std::string::npos && res.out != kFailed) {
         res.out = kFailed;
-        res.complaint = "message holds a line break: " + msg.substr(0, 120);
+        res.complaint = "message holds a line break: " + show(msg.substr(0, 120));
       }
-    const auto lines = split_lines(what);
+    // what() is a C string: a NUL inside a message cuts it (and everything after it).
+    std::string joined;
+    for (const std::string& msg : e.messages) joined += (joined.empty() ? "" : "\n") + msg;
+    res.detail = joined;
+    if (res.out != kFailed && joined != what) {
+      res.out = kFailed;
+      res.complaint = "what() differs from the messages (cut by a NUL?): " + show(joined, 120);
+    }
+    const auto lines = split_lines(joined);
     for (size_t i = 0; i < lines.size() && res.out != kFailed; ++i) {
       std::string why;
       if (i + 1 == lines.size() && i > 0 && is_more_line(lines[i])) continue;
       if (!line_ok(lines[i], n_lines, why)) {
         res.out = kFailed;
-        res.complaint = why + ": " + lines[i].substr(0, 120);
+        res.complaint = why + ": " + show(lines[i].substr(0, 120));
       } else if (lines[i].rfind(kFile + ": ", 0) == 0) {
-        res.file_only.push_back(kind_of(lines[i].substr(kFile.size() + 2)));
+        res.kinds.push_back("  " + kind_of(lines[i].substr(kFile.size() + 2)));
+      } else if (lines[i].rfind(kFile + ":", 0) == 0) {
+        const size_t p = lines[i].find(": ");
+        res.kinds.push_back("@ " + kind_of(lines[i].substr(p + 2)));
+      } else {
+        res.kinds.push_back("--set " + kind_of(lines[i].substr(6)));
       }
     }
   } catch (const std::exception& e) {
@@ -839,9 +855,9 @@ extern "C" void on_child_signal(int sig) {
     put(buf, &r.build_secs, sizeof r.build_secs);
     put_str(buf, r.complaint);
     put_str(buf, r.detail);
-    const uint32_t nf = static_cast<uint32_t>(r.file_only.size());
+    const uint32_t nf = static_cast<uint32_t>(r.kinds.size());
     put(buf, &nf, sizeof nf);
-    for (const auto& s : r.file_only) put_str(buf, s);
+    for (const auto& s : r.kinds) put_str(buf, s);
     if (!write_all(fd, buf)) std::_Exit(3);
   }
   std::_Exit(0);
@@ -896,8 +912,8 @@ std::vector<Result> evaluate_all(const std::vector<Case>& cases) {
       uint32_t nf = 0;
       ok = ok && read_exact(fds[0], &nf, sizeof nf);
       for (uint32_t k = 0; ok && k < nf; ++k) {
-        r.file_only.emplace_back();
-        ok = get_str(fds[0], r.file_only.back());
+        r.kinds.emplace_back();
+        ok = get_str(fds[0], r.kinds.back());
       }
       if (!ok || idx != next) break;
       r.out = out;
@@ -1057,21 +1073,24 @@ TEST(SceneFuzz, MutantsRunOrFailCleanly) {
   const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
 
   std::map<std::string, Stats> per_op;
-  std::map<std::string, int> file_only;
+  std::map<std::string, int> kinds;
   Stats all;
   Failures fails;
   for (size_t i = 0; i < cases.size(); ++i) {
     const std::string label = cases[i].mu.op + ": " + cases[i].mu.note;
     per_op[cases[i].mu.op].add(res[i], label);
     all.add(res[i], label);
-    for (const auto& k : res[i].file_only) ++file_only[k];
+    for (const auto& k : res[i].kinds) ++kinds[k];
     if (res[i].out == kFailed) fails.add(cases[i], res[i]);
   }
   std::string summary = "scene mutants (" + std::to_string(bases().size()) + " base scenes):\n";
   for (const auto& [name, st] : per_op) summary += "  " + stats_line(name, st) + "\n";
   summary += "  " + stats_line("TOTAL", all) + "\n  wall " + std::to_string(wall) + " s; slowest: " +
-             show(all.slowest_note, 300) + "\n  SceneError lines without line:column, by kind:\n";
-  for (const auto& [kind, n] : file_only) summary += "    " + std::to_string(n) + "x  " + show(kind, 60) + "\n";
+             show(all.slowest_note, 300) + "\n  SceneError lines without line:column, by kind" +
+             " (NETFALL_FUZZ_KINDS=1: every kind):\n";
+  const bool every = std::getenv("NETFALL_FUZZ_KINDS") != nullptr;
+  for (const auto& [kind, n] : kinds)
+    if (every || kind.rfind("  ", 0) == 0) summary += "    " + std::to_string(n) + "x " + show(kind, 72) + "\n";
   std::printf("%s", summary.c_str());
   std::fflush(stdout);
 
@@ -1113,7 +1132,7 @@ TEST(SceneFuzz, OverridesRunOrFailCleanly) {
       std::string(500, 'k'), "a.b.c.d.e.f.g.h.i.j.k.l.m.n.o.p.q.r.s.t.u.v.w.x.y.z"};
   std::vector<std::string> values = kExtremes;
   values.insert(values.end(), kWrongTypes.begin(), kWrongTypes.end());
-  for (const std::string& s : {"bare word", "\"unterminated", "[1,", "{", "a = 1", "1 2", "\xff", "\xc3",
+  for (const char* s : {"bare word", "\"unterminated", "[1,", "{", "a = 1", "1 2", "\xff", "\xc3",
                                "", "=", "==", "[[1]]", "{x=1, y=[1,{z=2}]}", "\"a\\nb\"", "\"\\u0000\"",
                                "\"\\u001b[2J\"", "1e-5 # comment", "[1.0, 2.0, 3.0]", "\"nowhere\"",
                                "\"left\"", "\"equilibrium\"", "\"etag\"", "equilibrium", "etag"})
@@ -1425,8 +1444,8 @@ duration = 0.01
 )";
 
 TEST(SceneFuzzRegression, TinyEtagBoulderDoesNotCrash) {
-  for (const std::string& edge : {"1e-300", "1e-200", "1e-170"}) {
-    const std::string t = edit(kTinyEtag, "edge = 1e-300", "edge = " + edge);
+  for (const char* edge : {"1e-300", "1e-200", "1e-170"}) {
+    const std::string t = edit(kTinyEtag, "edge = 1e-300", std::string("edge = ") + edge);
     const Result r = run_isolated(t);
     EXPECT_NE(r.out, kFailed) << explain(t, r);
   }
@@ -1440,8 +1459,8 @@ TEST(SceneFuzzRegression, TinyEtagBoulderDoesNotCrash) {
 TEST(SceneFuzzRegression, TinyTimeStepIsNotSilentlyOneStep) {
   const std::string base = "[solver]\ndt = 1e-4\n\n[[point]]\nname = \"m\"\nposition = [0.0, 0.0, 1.0]\nmass = 1.0\n\n"
                            "[[phase]]\nname = \"fall\"\nduration = 1.0\n";
-  for (const std::string& dt : {"1e-300", "4.9e-324"}) {
-    const std::string t = edit(base, "dt = 1e-4", "dt = " + dt);
+  for (const char* dt : {"1e-300", "4.9e-324"}) {
+    const std::string t = edit(base, "dt = 1e-4", std::string("dt = ") + dt);
     const Result r = run_isolated(t);
     EXPECT_NE(r.out, kFailed) << explain(t, r);
   }
@@ -1685,7 +1704,9 @@ TEST(SceneCli, FuzzFoundScenesExitCleanly) {
     EXPECT_TRUE(c.rc == 0 || c.rc == 1) << "netfall check: exit " << c.rc << " (>= 128: killed by a signal)\n" << c.err;
     const CmdResult r = netfall(tmp.path, "run " + sh_quote(scene) + " --quiet --out " + sh_quote(out));
     EXPECT_TRUE(r.rc == 0 || r.rc == 1 || r.rc == 3) << "netfall run: exit " << r.rc << " (>= 128: killed by a signal)\n" << r.err;
-    if (fs::exists(out)) EXPECT_TRUE(fs::exists(out + "/summary.json")) << "half-written run folder " << out;
+    if (fs::exists(out)) {
+      EXPECT_TRUE(fs::exists(out + "/summary.json")) << "half-written run folder " << out;
+    }
   }
 }
 

@@ -125,7 +125,7 @@ const std::vector<std::array<double, 3>> kSpiral = {{-0.05, 0, 0.05},   {0.05, 0
 
 TEST(SlidingCable, CapstanAtwoodAccelerationAndTensionRatio) {
   for (const auto& corners : {kTwoCorners, kSpiral})
-    for (double mu : {0.0, 0.1, 0.2}) {
+    for (double mu : {0.0, 0.05, 0.1, 0.2}) {
       Atwood a{10, 4, mu, corners, ""};
       const nf::Model m = build(a.scene());
       const double E = std::exp(mu * total_wrap(m));
