@@ -13,7 +13,7 @@ void build(Table& root, ModelBuilder& b) {
     bool held = false;
     for (int a = 0; a < b.m.anchors.size() && !held; ++a)
       if (b.m.anchors.node[a] == n) {
-        t.error("point", "point '" + pt + "' is already held by anchor '" + b.m.anchors.name[a] + "'");
+        t.error("point", "point " + quoted(pt) + " is already held by anchor " + quoted(b.m.anchors.name[a]));
         held = true;
       }
     if (held) continue;

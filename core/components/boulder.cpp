@@ -139,9 +139,9 @@ void build(Table& root, ModelBuilder& b) {
     const std::string kind = t.choice("shape", "sphere", {"sphere", "etag"});
     Shape shape;
     if (kind == "sphere") {
-      shape = sphere(t.req_number("radius", Range::positive()));  // [m]
+      shape = sphere(t.req_number("radius", Range::closed(1e-3, 100)));  // [m]
     } else {
-      const double edge = t.req_number("edge", Range::positive());                    // [m] L_ext
+      const double edge = t.req_number("edge", Range::closed(1e-3, 100));             // [m] L_ext
       const double bevel = t.number("bevel", 0.2, {0, 0.45, false, false});          // [-]
       shape = etag_block(edge, bevel);
     }

@@ -1,6 +1,7 @@
 #include "components/cable.h"
 
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 
 namespace nf::cable {
@@ -50,6 +51,7 @@ void build(Table& root, ModelBuilder& b) {
     c.linear_density = s.linear_density;
     c.pretension = s.pretension;
 
+    if (pts.size() < 2) continue;  // already reported by req_string_list
     std::vector<int> ends;
     for (const std::string& p : pts) ends.push_back(b.node_ref(t, "points", p));
     bool ok = true;
@@ -64,15 +66,18 @@ void build(Table& root, ModelBuilder& b) {
       const Vec3 a = b.m.nodes.x0[ends[k]], z = b.m.nodes.x0[ends[k + 1]];
       const double len = (z - a).norm();
       if (!(len > 0)) {
-        t.error("points", "span " + pts[k] + " -> " + pts[k + 1] +
+        t.error("points", "span " + quoted(pts[k]) + " -> " + quoted(pts[k + 1]) +
                               " has zero length: the two points coincide");
         ok = false;
         break;
       }
-      int n = per_span > 0 ? per_span : 1;
-      if (per_span == 0 && seg_len > 0) n = std::max(1, static_cast<int>(std::ceil(len / seg_len - 1e-9)));
+      // Count in double first: len / seg_len may not fit in an int.
+      const double nd = per_span > 0 ? per_span : (seg_len > 0 ? std::ceil(len / seg_len - 1e-9) : 1.0);
+      const int n = nd > 100000 ? 100001 : std::max(1, static_cast<int>(nd));
       if (n > 100000) {
-        t.error("segment_length", "gives " + std::to_string(n) + " segments on one span (at most 100000)");
+        char buf[128];
+        std::snprintf(buf, sizeof buf, "gives %.0f segments on one span (at most 100000)", nd);
+        t.error("segment_length", buf);
         ok = false;
         break;
       }

@@ -51,6 +51,7 @@ void build(Table& root, ModelBuilder& b) {
     t.finish();
     if (!b.claim_name(t, "name", "cable", name)) continue;
 
+    if (pts.size() < 2) continue;  // already reported by req_string_list
     std::vector<int> route;
     bool ok = true;
     for (const std::string& p : pts) {
@@ -62,7 +63,7 @@ void build(Table& root, ModelBuilder& b) {
     if (!ok) continue;
     for (size_t k = 0; k + 1 < route.size(); ++k)
       if (!((b.m.nodes.x0[route[k + 1]] - b.m.nodes.x0[route[k]]).norm() > 0)) {
-        t.error("points", "span " + pts[k] + " -> " + pts[k + 1] + " has zero length: the two points coincide");
+        t.error("points", "span " + quoted(pts[k]) + " -> " + quoted(pts[k + 1]) + " has zero length: the two points coincide");
         ok = false;
       }
     if (!ok) continue;

@@ -137,9 +137,10 @@ void boulder_stage(const Model& m, State& s) {
   const ContactLaw& L = m.contact;
   const bool friction = m.has(kContactFriction);
   const double dt = m.dt;
-  const Bars& bars = m.bars;
-  const int nbar = bars.size();
-  const int nprim = nbar + static_cast<int>(m.contact_set.lone_node.size());
+  const ContactSet& cs = m.contact_set;
+  const int nbar = cs.segments();
+  const int nprim = nbar + static_cast<int>(cs.lone_node.size());
+  const bool rings = m.rings.size() > 0;
   double elastic = 0;
   int active = 0;
   for (int bi = 0; bi < m.bodies.size(); ++bi) {
@@ -153,15 +154,20 @@ void boulder_stage(const Model& m, State& s) {
     uint8_t* on = s.contact_on.data() + static_cast<size_t>(bi) * nprim;
     for (int p = 0; p < nprim; ++p) {
       const bool seg = p < nbar;
-      const int i0 = seg ? bars.n0[p] : m.contact_set.lone_node[p - nbar];
-      const int i1 = seg ? bars.n1[p] : i0;
+      const int i0 = seg ? cs.seg0[p] : cs.lone_node[p - nbar];
+      const int i1 = seg ? cs.seg1[p] : i0;
+      // A torn ring no longer holds the boulder.
+      if (rings && seg && cs.seg_ring[p] >= 0 && s.ring.broken[cs.seg_ring[p]]) {
+        if (on[p]) release(L, u[p], on[p], s);
+        continue;
+      }
       const Vec3 a = s.x[i0], z = s.x[i1];
       // Broad phase: the segment's closest point to the centre against the bounding sphere.
       const Vec3 d = z - a;
       const double dd = d.squaredNorm();
       double t = dd > 0 ? clamp01((c - a).dot(d) / dd) : 0;
       Vec3 q = a + t * d;
-      if ((q - c).squaredNorm() >= rb * rb) {
+      if (!((q - c).squaredNorm() < rb * rb)) {  // also skips a non-finite state
         if (on[p]) release(L, u[p], on[p], s);
         continue;
       }

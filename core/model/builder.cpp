@@ -17,6 +17,8 @@ int ModelBuilder::add_node(const std::string& name, const Vec3& x, double mass, 
   m.nodes.x0.push_back(x);
   m.nodes.name.push_back(n);
   m.nodes.kind.push_back(kind);
+  node_where_.push_back(origin_where_);
+  node_key_.push_back(origin_key_);
   node_index_.emplace(n, i);
   return i;
 }
@@ -28,23 +30,30 @@ int ModelBuilder::find_node(const std::string& name) const {
 
 int ModelBuilder::node_ref(Table& t, std::string_view key, const std::string& name) {
   const int i = find_node(name);
-  if (i < 0) t.error(key, "unknown point '" + name + "' (define it in a [[point]] table or use a generated node name)");
+  if (i < 0) t.error(key, "unknown point " + quoted(name) + " (define it in a [[point]] table or use a generated node name)");
   return i;
 }
 
 bool ModelBuilder::claim_name(Table& t, std::string_view key, const std::string& kind,
                               const std::string& name) {
+  origin_where_ = t.where(key);
+  origin_key_ = t.path();
   if (name.empty()) {
     t.error(key, "expected a non-empty name");
     return false;
   }
+  for (unsigned char c : name)
+    if (c < 0x20 || c == 0x7f) {
+      t.error(key, "expected a name without control characters, got " + quoted(name));
+      return false;
+    }
   // Node names share one namespace with generated nodes ("cable[3]").
   if (kind == "node" && find_node(name) >= 0) {
-    t.error(key, "a node named '" + name + "' already exists");
+    t.error(key, "a node named " + quoted(name) + " already exists");
     return false;
   }
   const auto [it, fresh] = names_.emplace(kind + "/" + name, t.path());
-  if (!fresh) t.error(key, kind + " name '" + name + "' is already used by " + it->second);
+  if (!fresh) t.error(key, kind + " name " + quoted(name) + " is already used by " + it->second);
   return fresh;
 }
 
@@ -57,7 +66,7 @@ void decide_effects(Model& m, uint32_t switched_off) {
   for (const Phase& p : m.phases)
     if (p.damping > 0) e |= kDamping;
   if (m.bodies.size() > 0) e |= kBodies;
-  if (m.bodies.size() > 0 && (m.bars.size() > 0 || !m.contact_set.lone_node.empty())) {
+  if (m.bodies.size() > 0 && (m.contact_set.segments() > 0 || !m.contact_set.lone_node.empty())) {
     e |= kContact;
     if (m.contact.friction > 0) e |= kContactFriction;
   }
@@ -102,22 +111,53 @@ Model build_model(const SceneDoc& doc) {
   std::vector<uint8_t> held(m.nodes.size(), 0);
   for (int a = 0; a < m.anchors.size(); ++a)
     held[m.anchors.node[a]] = m.anchors.release_force[a] < kInf ? 2 : 1;
-  for (int i = 0; i < m.nodes.size(); ++i)
-    if (!(m.nodes.mass[i] > 0) && held[i] != 1)
-      diag.error(doc.file(), "", "node '" + m.nodes.name[i] +
-                                     "' has no mass: give the point a mass [kg], attach a cable, or anchor it without release");
-  for (int i = 0; i < m.nodes.size(); ++i)
-    if (!std::isfinite(m.nodes.mass[i]))
-      diag.error(doc.file(), "", "node '" + m.nodes.name[i] + "' has a non-finite mass");
+  // At most a few messages per kind of problem: one bad table can make thousands of nodes.
+  int massless = 0, nonfinite = 0;
+  for (int i = 0; i < m.nodes.size(); ++i) {
+    if (!std::isfinite(m.nodes.mass[i]) || !m.nodes.x0[i].allFinite()) {
+      if (nonfinite++ < 5)
+        diag.error(b.node_where(i), b.node_key(i), "node " + quoted(m.nodes.name[i]) +
+                   " has a non-finite mass or position: check this table's sizes, positions and densities");
+    } else if (!(m.nodes.mass[i] > 0) && held[i] != 1) {
+      if (massless++ < 5)
+        diag.error(b.node_where(i), b.node_key(i), "node " + quoted(m.nodes.name[i]) +
+                   " has no mass: give the point a mass [kg], attach a cable, or anchor it without release");
+    }
+  }
+  if (massless > 5) diag.error(doc.file(), "", std::to_string(massless - 5) + " more nodes have no mass");
+  if (nonfinite > 5) diag.error(doc.file(), "", std::to_string(nonfinite - 5) + " more nodes are non-finite");
   diag.throw_if_errors();
 
-  std::vector<uint8_t> on_bar(m.nodes.size(), 0);
-  for (int e = 0; e < m.bars.size(); ++e) on_bar[m.bars.n0[e]] = on_bar[m.bars.n1[e]] = 1;
+  // Contact segments from every kind with geometry; the rest of the nodes are points.
+  ContactSet& cs = m.contact_set;
+  auto seg = [&](int a, int b, int ring) {
+    cs.seg0.push_back(a);
+    cs.seg1.push_back(b);
+    cs.seg_ring.push_back(ring);
+  };
+  for (int e = 0; e < m.bars.size(); ++e) seg(m.bars.n0[e], m.bars.n1[e], -1);
+  for (int e = 0; e < m.sliding.segments(); ++e) seg(m.sliding.n0[e], m.sliding.n1[e], -1);
+  for (int r = 0; r < m.rings.size(); ++r)
+    for (int k = 0; k < 4; ++k) seg(m.rings.node[4 * r + k], m.rings.node[4 * r + (k + 1) % 4], r);
+  for (int d = 0; d < m.dissipators.size(); ++d) seg(m.dissipators.n0[d], m.dissipators.n1[d], -1);
+  std::vector<uint8_t> on_seg(m.nodes.size(), 0);
+  for (int e = 0; e < cs.segments(); ++e) on_seg[cs.seg0[e]] = on_seg[cs.seg1[e]] = 1;
   for (int i = 0; i < m.nodes.size(); ++i)
-    if (!on_bar[i]) m.contact_set.lone_node.push_back(i);
+    if (!on_seg[i]) cs.lone_node.push_back(i);
 
   decide_effects(m, off);
   collect_kernels(m);
+
+  // The phases' step count must be representable and affordable.
+  double total_steps = 0;
+  for (const Phase& ph : m.phases) total_steps += ph.duration / m.dt;
+  if (!(total_steps <= 1e9)) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "the phases need %.3g steps of dt = %.4g s (at most 1e9): raise dt or shorten the phases",
+                  total_steps, m.dt);
+    diag.error(opt.dt_where, "solver.dt", buf);
+    diag.throw_if_errors();
+  }
 
   const StableStep st = estimate_stable_step(m);
   m.dt_critical = st.dt_critical;

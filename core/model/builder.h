@@ -29,6 +29,16 @@ class ModelBuilder {
 
  private:
   std::unordered_map<std::string, int> node_index_;
+  // Where each node comes from ("file:line:col" and key of the table that made it), for
+  // messages about nodes after reading; set by claim_name() as each table is read.
+  std::string origin_where_, origin_key_;
+  std::vector<std::string> node_where_, node_key_;
+
+ public:
+  const std::string& node_where(int i) const { return node_where_[i]; }
+  const std::string& node_key(int i) const { return node_key_[i]; }
+
+ private:
   std::unordered_map<std::string, std::string> names_;  // "kind/name" -> owner path
 };
 

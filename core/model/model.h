@@ -122,9 +122,13 @@ struct Ground {
   ContactLaw law;
 };
 
-// Contact primitives: each bar is a segment; nodes that belong to no bar are points.
+// Contact primitives: every geometric segment of the net and cables (cable bars, sliding
+// cable segments, ring sides, devices) is a segment; nodes on no segment are points.
 struct ContactSet {
-  std::vector<int> lone_node;  // (n_lone) nodes without bars, checked as points
+  std::vector<int> seg0, seg1;  // (n_cseg) end nodes
+  std::vector<int> seg_ring;    // (n_cseg) ring a side belongs to (skipped once torn), or -1
+  std::vector<int> lone_node;   // (n_lone) nodes on no segment, checked as points
+  int segments() const { return static_cast<int>(seg0.size()); }
 };
 
 enum class SensorKind { kBarTension, kSlidingTension, kAnchorReaction };

@@ -31,7 +31,7 @@ State make_state(const Model& m) {
   s.reaction.assign(m.anchors.size(), Vec3::Zero());
   s.released.assign(m.anchors.size(), 0);
 
-  const size_t nprim = m.bars.size() + m.contact_set.lone_node.size();
+  const size_t nprim = m.contact_set.segments() + m.contact_set.lone_node.size();
   s.contact_u.assign(nprim * nb, Vec3::Zero());
   s.contact_on.assign(nprim * nb, 0);
   size_t ground_slots = nn;

@@ -1,5 +1,6 @@
 #include "procedures/runner.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -137,8 +138,12 @@ RunResult run(const Model& m, const RunOptions& opt) {
   if (!opt.out_dir.empty()) out = std::make_unique<RunWriter>((dir / "run.h5").string(), m, kVersion, kRevision);
 
   const double dt = m.dt;
-  const int64_t frame_every = std::max<int64_t>(1, std::llround(1.0 / (m.output.frame_rate * dt)));
-  const int64_t sensor_every = std::max<int64_t>(1, std::llround(1.0 / (m.output.force_rate * dt)));
+  // Steps between samples, counted in double first (no int64 overflow for any rate).
+  auto every = [&](double rate) {
+    return static_cast<int64_t>(std::clamp(std::round(1.0 / (rate * dt)), 1.0, 1e12));
+  };
+  const int64_t frame_every = every(m.output.frame_rate);
+  const int64_t sensor_every = every(m.output.force_rate);
   const int ns = m.sensors.size();
   std::vector<double> sensor_val(ns, 0.0), sensor_max(ns, 0.0);
   auto read_sensors = [&] {
@@ -203,7 +208,7 @@ RunResult run(const Model& m, const RunOptions& opt) {
     s.phase = k;
     s.damping = m.has(kDamping) ? p.damping : 0;
     const double t_start = s.t;
-    const int64_t n_steps = std::max<int64_t>(1, std::llround(p.duration / dt));
+    const int64_t n_steps = static_cast<int64_t>(std::clamp(std::round(p.duration / dt), 1.0, 1e12));
     std::fill(sensor_max.begin(), sensor_max.end(), 0.0);
     const std::vector<Vec3> x_start = s.x;
     double max_defl = 0;

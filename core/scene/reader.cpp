@@ -961,4 +961,6 @@ void SceneDoc::apply_override(const std::string& assignment) {
 
 Table SceneDoc::root(Diagnostics* diag) const { return Table(tbl_.get(), "", file_, diag); }
 
+std::string quoted(std::string_view s) { return quote_text(s); }
+
 }  // namespace nf

@@ -17,6 +17,9 @@
 
 namespace nf {
 
+// A scene string made safe for a message: quoted, control characters escaped, length capped.
+std::string quoted(std::string_view s);
+
 // Thrown when a scene is invalid; what() holds every message, one per line.
 struct SceneError : std::runtime_error {
   explicit SceneError(std::vector<std::string> msgs);

@@ -68,13 +68,13 @@ void read_sensors(Table& root, ModelBuilder& b) {
       for (int c = 0; c < b.m.sliding.size(); ++c)
         if (b.m.sliding.name[c] == cname) si = c;
       if (ci < 0 && si < 0) {
-        t.error("cable", "unknown cable '" + cname + "'");
+        t.error("cable", "unknown cable " + quoted(cname));
         continue;
       }
       const int nseg = ci >= 0 ? b.m.cables[ci].n_bars : b.m.sliding.count[si];
       const int k = seg < 0 ? nseg + seg : seg;
       if (k < 0 || k >= nseg) {
-        t.error("segment", "cable '" + cname + "' has segments 0.." + std::to_string(nseg - 1) +
+        t.error("segment", "cable " + quoted(cname) + " has segments 0.." + std::to_string(nseg - 1) +
                                " (negative counts from the end), got " + std::to_string(seg));
         continue;
       }
@@ -88,7 +88,7 @@ void read_sensors(Table& root, ModelBuilder& b) {
       for (int a = 0; a < b.m.anchors.size(); ++a)
         if (b.m.anchors.name[a] == aname) ai = a;
       if (ai < 0) {
-        t.error("anchor", "unknown anchor '" + aname + "'");
+        t.error("anchor", "unknown anchor " + quoted(aname));
         continue;
       }
       if (!b.claim_name(t, "name", "sensor", name)) continue;

@@ -425,7 +425,7 @@ TEST(DissipatorScene, ValidationErrorsNameTheKey) {
   EXPECT_NE(err.find("dissipator[1].points"), std::string::npos) << err;
   EXPECT_NE(err.find("zero length"), std::string::npos) << err;
   err = build_error(text + "[[dissipator]]\nname = \"b2\"\npoints = [\"block\", \"nowhere\"]\n" + ok_keys);
-  EXPECT_NE(err.find("unknown point 'nowhere'"), std::string::npos) << err;
+  EXPECT_NE(err.find("unknown point \"nowhere\""), std::string::npos) << err;
   err = build_error(text + "[[dissipator]]\nname = \"b2\"\npoints = [\"anchor\", \"block\", \"anchor\"]\n" +
                     ok_keys);
   EXPECT_NE(err.find("exactly 2 points"), std::string::npos) << err;

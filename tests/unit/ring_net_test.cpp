@@ -413,7 +413,7 @@ ultimate_tension = 20e3
   e = scene_error(scene(1, 1, "mine", {}, own + "wire_diameters = 0.003\n"));
   EXPECT_TRUE(has(e, "wire_diameters")) << e;
   e = scene_error(scene(1, 1, "mine", {}, own + own));
-  EXPECT_TRUE(has(e, "ring_type name 'mine' is already used")) << e;
+  EXPECT_TRUE(has(e, "ring_type name \"mine\" is already used")) << e;
   std::string bad = scene(1, 1, "R275", {});
   bad.replace(bad.find("v = [0.0, 1.0, 0.0]"), 19, "v = [0.5, 1.0, 0.0]");
   e = scene_error(bad);
@@ -428,13 +428,13 @@ ultimate_tension = 20e3
   std::string two = scene(1, 1, "R275", {});
   two += "[[ring_net]]\nname = \"net\"\ntype = \"R275\"\nrows = 1\nrings_per_row = 1\norigin = [5.0, 0.0, 0.0]\n";
   e = scene_error(two);
-  EXPECT_TRUE(has(e, "ring_net name 'net' is already used")) << e;
+  EXPECT_TRUE(has(e, "ring_net name \"net\" is already used")) << e;
   e = scene_error(scene(1, 1, "R275", {}, "[[point]]\nname = \"net[1,1]\"\nposition = [9.0, 9.0, 9.0]\nmass = 1.0\n"));
   EXPECT_TRUE(has(e, "a node named 'net[1,1]' already exists")) << e;
   // Generated nodes can be anchored and named by other components.
   EXPECT_EQ(scene_error(scene(1, 1, "R275", {"net[0,0]", "net[1,1]"})), "");
   e = scene_error(scene(1, 1, "R275", {"net[2,0]"}));
-  EXPECT_TRUE(has(e, "unknown point 'net[2,0]'")) << e;
+  EXPECT_TRUE(has(e, "unknown point \"net[2,0]\"")) << e;
 }
 
 TEST(RingNetBuild, ShippedDefaults) {

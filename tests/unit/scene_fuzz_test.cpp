@@ -104,13 +104,6 @@ std::string join_lines(const std::vector<std::string>& ls) {
   return s;
 }
 
-std::string trim(const std::string& s) {
-  size_t a = 0, b = s.size();
-  while (a < b && std::isspace(static_cast<unsigned char>(s[a]))) ++a;
-  while (b > a && std::isspace(static_cast<unsigned char>(s[b - 1]))) --b;
-  return s.substr(a, b - a);
-}
-
 // ------------------------------------------------------------------ base scenes
 
 struct KeyLine {
@@ -577,40 +570,37 @@ bool line_ok(const std::string& l, size_t n_lines, std::string& why) {
       why = "control character in the message";
       return false;
     }
-  size_t p = 0;
   if (l.rfind("--set ", 0) == 0) {
-    // "--set ASSIGNMENT: why" or "--set KEY: key: why": the assignment is the user's.
-    if (l.find(": ", 6) == std::string::npos) {
-      why = "no ': ' after the override";
-      return false;
-    }
-    return true;
-  } else if (l.rfind(kFile, 0) == 0) {
-    p = kFile.size();
-    if (p < l.size() && l[p] == ':' && p + 1 < l.size() && std::isdigit(static_cast<unsigned char>(l[p + 1]))) {
-      size_t q = p + 1, line = 0, col = 0;
-      while (q < l.size() && std::isdigit(static_cast<unsigned char>(l[q]))) line = line * 10 + (l[q++] - '0');
-      if (q >= l.size() || l[q] != ':' || q + 1 >= l.size() || !std::isdigit(static_cast<unsigned char>(l[q + 1]))) {
-        why = "malformed file:line:col";
-        return false;
-      }
-      ++q;
-      while (q < l.size() && std::isdigit(static_cast<unsigned char>(l[q]))) col = col * 10 + (l[q++] - '0');
-      if (line < 1 || line > n_lines + 1 || col < 1) {
-        why = "position outside the file";
-        return false;
-      }
-      p = q;
-    }
-    if (l.compare(p, 2, ": ") != 0) {
-      why = "no ': ' after the file name";
-      return false;
-    }
-    p += 2;
-  } else {
+    // "--set ASSIGNMENT: why" or "--set KEY: key: why": the assignment is the user's text.
+    if (l.find(": ", 6) != std::string::npos) return true;
+    why = "no ': ' after the override";
+    return false;
+  }
+  if (l.rfind(kFile, 0) != 0) {
     why = "line does not start with the file name";
     return false;
   }
+  size_t p = kFile.size();
+  if (p + 1 < l.size() && l[p] == ':' && std::isdigit(static_cast<unsigned char>(l[p + 1]))) {
+    size_t q = p + 1, line = 0, col = 0;
+    while (q < l.size() && std::isdigit(static_cast<unsigned char>(l[q]))) line = line * 10 + (l[q++] - '0');
+    if (q + 1 >= l.size() || l[q] != ':' || !std::isdigit(static_cast<unsigned char>(l[q + 1]))) {
+      why = "malformed file:line:col";
+      return false;
+    }
+    ++q;
+    while (q < l.size() && std::isdigit(static_cast<unsigned char>(l[q]))) col = col * 10 + (l[q++] - '0');
+    if (line < 1 || line > n_lines + 1 || col < 1) {
+      why = "position outside the file";
+      return false;
+    }
+    p = q;
+  }
+  if (l.compare(p, 2, ": ") != 0) {
+    why = "no ': ' after the file name";
+    return false;
+  }
+  p += 2;
   if (p >= l.size() || l[p] == ' ') {
     why = "nothing after the position";
     return false;
@@ -1135,13 +1125,23 @@ TEST(SceneFuzz, OverridesRunOrFailCleanly) {
   for (const char* s : {"bare word", "\"unterminated", "[1,", "{", "a = 1", "1 2", "\xff", "\xc3",
                                "", "=", "==", "[[1]]", "{x=1, y=[1,{z=2}]}", "\"a\\nb\"", "\"\\u0000\"",
                                "\"\\u001b[2J\"", "1e-5 # comment", "[1.0, 2.0, 3.0]", "\"nowhere\"",
-                               "\"left\"", "\"equilibrium\"", "\"etag\"", "equilibrium", "etag"})
+                               "\"left\"", "\"equilibrium\"", "\"etag\"", "equilibrium", "etag",
+                               // plausible values, so a share of the overrides still runs
+                               "0.5", "1", "1.0", "2.0", "0.01", "0.2", "true", "false", "100.0"})
     values.push_back(s);
   std::vector<Case> cases;
   for (int i = 0; i < 500; ++i) {
     const Base& b = bases()[static_cast<size_t>(i) % bases().size()];
     Case c{{"override", b.text, b.name}, {}};
     const int k = 1 + static_cast<int>(rng.below(3));
+    // A third of the cases: one plausible value on a real key, so a share still runs.
+    if (i % 3 == 0) {
+      static const std::vector<std::string> plausible = {"0.5", "1", "1.0", "2.0", "0.01", "0.2", "true", "100.0"};
+      c.sets.push_back(rng.pick(b.paths) + "=" + rng.pick(plausible));
+      for (const auto& s : c.sets) c.mu.note += " --set " + show(s, 80);
+      cases.push_back(std::move(c));
+      continue;
+    }
     for (int j = 0; j < k; ++j) {
       const std::string path = rng.chance(0.65) ? rng.pick(b.paths) : rng.pick(junk_paths);
       const std::string value = rng.pick(values);
@@ -1295,7 +1295,7 @@ TEST(SceneErrors, NegativeMass) {
 
 TEST(SceneErrors, ZeroLengthCableSpan) {
   const std::string t = edit(kSmall, "position = [2.0, 0.0, 0.0]", "position = [0.0, 0.0, 0.0]");
-  expect_error(t, "points = [", "cable[0].points", {"span a -> b", "zero length", "coincide"});
+  expect_error(t, "points = [", "cable[0].points", {"span \"a\" -> \"b\"", "zero length", "coincide"});
 }
 
 TEST(SceneErrors, TimeStepNotPositive) {
@@ -1316,13 +1316,13 @@ TEST(SceneErrors, NegativeFriction) {
 
 TEST(SceneErrors, UndefinedReference) {
   expect_error(edit(kSmall, "point = \"a\"", "point = \"nowhere\""), "point = \"nowhere\"", "anchor[0].point",
-               {"unknown point 'nowhere'"});
+               {"unknown point \"nowhere\""});
   expect_error(edit(kSmall, "points = [\"a\", \"b\"]", "points = [\"a\", \"nowhere\"]"), "points = [",
-               "cable[0].points", {"unknown point 'nowhere'"});
+               "cable[0].points", {"unknown point \"nowhere\""});
   expect_error(edit(kSmall, "cable = \"rope\"", "cable = \"nope\""), "cable = \"nope\"", "sensor[0].cable",
-               {"unknown cable 'nope'"});
+               {"unknown cable \"nope\""});
   expect_error(edit(kSmall, "cable = \"rope\"\nsegment = 0", "anchor = \"nope\""), "anchor = \"nope\"",
-               "sensor[0].anchor", {"unknown anchor 'nope'"});
+               "sensor[0].anchor", {"unknown anchor \"nope\""});
   expect_error(edit(kSmall, "segment = 0", "segment = 4"), "segment = 4", "sensor[0].segment",
                {"segments 0..3", "got 4"});
 }
@@ -1397,7 +1397,8 @@ TEST(SceneFuzzRegression, CableWithoutValidPointsIsAnErrorNotACrash) {
                                pts + "[[cable]]\nname = \"c\"\npoints = []\ndiameter = 0.01\n"}) {
     const Result r = run_isolated(t);
     EXPECT_EQ(r.out, kSceneError) << explain(t, r);
-    EXPECT_NE(r.detail.find("cable[0].points: "), std::string::npos) << explain(t, r);
+    // The message names the key (or one of its elements: "cable[0].points[1]: ...").
+    EXPECT_NE(r.detail.find("cable[0].points"), std::string::npos) << explain(t, r);
   }
 }
 
@@ -1464,6 +1465,21 @@ TEST(SceneFuzzRegression, TinyTimeStepIsNotSilentlyOneStep) {
     const Result r = run_isolated(t);
     EXPECT_NE(r.out, kFailed) << explain(t, r);
   }
+}
+
+// core/components/cable.cpp, cable::build(): `static_cast<int>(std::ceil(len / seg_len -
+// 1e-9))` is undefined once len / seg_len exceeds INT_MAX; on x86 it gives INT_MIN, so
+// std::max(1, ...) makes it ONE segment and the "at most 100000" check never fires:
+// segment_length = 1e-300 silently builds a single bar per span.
+TEST(SceneFuzzRegression, TinySegmentLengthIsRefused) {
+  const std::string t = edit(kSmall, "segments = 4", "segment_length = 1e-300");
+  const Result r = run_isolated(t);
+  EXPECT_EQ(r.out, kSceneError) << explain(t, r);
+  EXPECT_NE(r.detail.find("cable[0].segment_length: "), std::string::npos) << explain(t, r);
+  // For comparison: 1e-5 m is refused as it should be.
+  const auto msgs = errors_of(edit(kSmall, "segments = 4", "segment_length = 1e-5"));
+  ASSERT_FALSE(msgs.empty());
+  EXPECT_NE(msgs[0].find("cable[0].segment_length: gives 200000 segments"), std::string::npos) << msgs[0];
 }
 
 // Names are copied into messages unescaped (ModelBuilder::node_ref "unknown point '...'",
