@@ -17,6 +17,7 @@ add_library(netfall_core
   step/stable_dt.cpp
   step/energy.cpp
   procedures/runner.cpp
+  measures/barrier.cpp
   scene/reader.cpp
   scene/scene.cpp
   io/run_file.cpp

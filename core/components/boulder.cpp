@@ -151,6 +151,7 @@ void build(Table& root, ModelBuilder& b) {
     const Vec3 w = t.vec3("angular_velocity", Vec3::Zero());                        // [rad/s]
     const Vec3 rot = t.vec3("rotation", Vec3::Zero());                              // [deg] x, y, z
     t.finish();
+    if (t.failed()) continue;  // reported: build nothing from a bad table
     if (!b.claim_name(t, "name", "boulder", name)) continue;
 
     double vol;

@@ -183,6 +183,7 @@ void build(Table& root, ModelBuilder& b) {
       atts.push_back({an, h, &at});
     }
     t.finish();
+    if (t.failed()) continue;  // reported: build nothing from a bad table
 
     bool ok = b.claim_name(t, "name", "post", name);
     if (has_dir && has_inc) {

@@ -253,6 +253,7 @@ void build(Table& root, ModelBuilder& b) {
     Vec3 u = t.vec3("u", Vec3::UnitX());                // along the rows
     Vec3 v = t.vec3("v", Vec3::UnitZ());                // across the rows
     t.finish();
+    if (t.failed()) continue;  // reported: build nothing from a bad table
     if (!b.claim_name(t, "name", "ring_net", net.name)) continue;
     const int ti = type_index(b, scene_types, type);
     if (ti < 0) {

@@ -144,6 +144,7 @@ void boulder_stage(const Model& m, State& s) {
   double elastic = 0;
   int active = 0;
   for (int bi = 0; bi < m.bodies.size(); ++bi) {
+    if (!s.active[bi]) continue;
     const Shape& sh = m.bodies.shape[bi];
     const Vec3 c = s.bx[bi];
     const Mat3 R = s.bq[bi].toRotationMatrix();
@@ -236,6 +237,10 @@ void ground_stage(const Model& m, State& s) {
   for (int bi = 0; bi < m.bodies.size(); ++bi) {
     const Shape& sh = m.bodies.shape[bi];
     const Mat3 R = s.bq[bi].toRotationMatrix();
+    if (!s.active[bi]) {
+      slot += sh.kind == Shape::kSphere ? 1 : static_cast<int>(sh.vertex.size());
+      continue;
+    }
     const int nv = sh.kind == Shape::kSphere ? 1 : static_cast<int>(sh.vertex.size());
     for (int k = 0; k < nv; ++k, ++slot) {
       const Vec3 arm = sh.kind == Shape::kSphere ? Vec3(-sh.radius * g.normal) : Vec3(R * sh.vertex[k]);

@@ -139,13 +139,32 @@ struct Sensors {
   int size() const { return static_cast<int>(kind.size()); }
 };
 
-enum class PhaseType { kDynamic, kEquilibrium };
+// Phases of a procedure. An impact launches a boulder; an equilibrium relaxes the barrier
+// (mass-proportional and/or kinetic damping) until its out-of-balance force is small;
+// a dynamic phase just integrates. Any phase may first remove boulders from the net.
+enum class PhaseType { kDynamic, kEquilibrium, kImpact };
 struct Phase {
   std::string name;
   PhaseType type = PhaseType::kDynamic;
   double duration = 0;        // [s] simulated time (the phase's upper bound)
   double damping = 0;         // [1/s] mass-proportional damping coefficient alpha
   double residual_tol = 0;    // [-] equilibrium ends when max residual / weight below this
+  bool kinetic_damping = false;  // dynamic relaxation: zero velocities at kinetic peaks
+  std::vector<int> remove;    // boulders taken out of the scene at the phase start
+  // Impact: the boulder launched at the phase start (-1: none).
+  int boulder = -1;
+  Vec3 launch_position = Vec3::Zero();  // [m] centre of mass
+  Vec3 launch_velocity = Vec3::Zero();  // [m/s]
+  double stop_speed = 0;      // [m/s] > 0: the impact ends once the boulder, after contact,
+                              //   moves slower than this (it has stopped in the net)
+};
+
+// What the measures of summary.json need to know about the barrier: the longitudinal
+// cables whose distance is the barrier height, and the span of the impacted module.
+struct MeasureSpec {
+  std::vector<std::vector<int>> upper, lower;  // node chains of the upper / lower cables
+  int span_a = -1, span_b = -1;  // nodes bounding the impacted module along the barrier
+  Vec3 direction = Vec3::Zero(); // [-] impact direction (0: the first launch's, else gravity)
 };
 
 struct Output {
@@ -179,6 +198,7 @@ struct Model {
   SlidingCables sliding;
   Sensors sensors;
   std::vector<Phase> phases;
+  MeasureSpec measures;
   Output output;
 
   // Kernels of the component kinds present, in registry order (one call per kind).

@@ -24,6 +24,10 @@ State make_state(const Model& m) {
     const Mat3 R = s.bq[b].toRotationMatrix();
     s.bL[b] = R * m.bodies.inertia[b].cwiseProduct(R.transpose() * s.bw[b]);
   }
+  // A boulder that an impact phase launches waits outside the scene until then.
+  s.active.assign(nb, 1);
+  for (const Phase& p : m.phases)
+    if (p.boulder >= 0) s.active[p.boulder] = 0;
   s.bf.assign(nb, Vec3::Zero());
   s.bt.assign(nb, Vec3::Zero());
 

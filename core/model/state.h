@@ -38,6 +38,9 @@ struct Ledger {
   double brakes = 0;         // dissipated by energy dissipating devices (plastic work)
   double net_plastic = 0;    // dissipated by plasticity of the net (ring linkages)
   double sliding = 0;        // dissipated by friction of cables sliding through points
+  // Energy the procedure put in (a launched boulder) minus what it took out (a removed
+  // one): not a term of the barrier's balance, which is total() - external.
+  double external = 0;
   double dissipated() const {
     return damping + contact_damping + friction + brakes + net_plastic + sliding;
   }
@@ -60,6 +63,7 @@ struct State {
   std::vector<Vec3> bL;       // [kg m^2/s] angular momentum, world frame
   std::vector<Vec3> bw;       // [rad/s] angular velocity, world frame
   std::vector<Vec3> bf, bt;   // [N], [N m] force and torque of the current step
+  std::vector<uint8_t> active;  // 1 while the body takes part (launched, not removed)
 
   // Bars (n_bar)
   std::vector<double> tension;  // [N] of the last force evaluation

@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "io/json_file.h"
+#include "measures/barrier.h"
 #include "io/run_file.h"
 #include "io/xdmf.h"
 #include "components/dissipator.h"
@@ -57,7 +58,9 @@ void prepare_run_folder(const std::string& dir, bool force) {
 
 namespace {
 
-const char* type_name(PhaseType t) { return t == PhaseType::kEquilibrium ? "equilibrium" : "dynamic"; }
+const char* type_name(PhaseType t) {
+  return t == PhaseType::kEquilibrium ? "equilibrium" : t == PhaseType::kImpact ? "impact" : "dynamic";
+}
 
 nlohmann::json ledger_json(const Ledger& e, double e0, double err_rel) {
   return {{"kinetic_J", e.kinetic},
@@ -71,6 +74,7 @@ nlohmann::json ledger_json(const Ledger& e, double e0, double err_rel) {
           {"sliding_friction_J", e.sliding},
           {"dissipated_J", e.dissipated()},
           {"total_J", e.total()},
+          {"external_J", e.external},
           {"initial_total_J", e0},
           {"balance_error_rel", err_rel}};
 }
@@ -157,10 +161,8 @@ RunResult run(const Model& m, const RunOptions& opt) {
       sensor_max[k] = std::max(sensor_max[k], sensor_val[k]);
     }
   };
-  // Deflection is measured along the impact: the first boulder's velocity, else gravity.
-  Vec3 dir_imp = -Vec3::UnitZ();
-  if (m.bodies.size() > 0 && m.bodies.v0[0].norm() > 0) dir_imp = m.bodies.v0[0].normalized();
-  else if (m.gravity.norm() > 0) dir_imp = m.gravity.normalized();
+  // Deflections and heights are measured along / normal to the impact direction.
+  const Vec3 dir_imp = measures::impact_direction(m);
 
   if (out) {
     out->append_frame(s);
@@ -172,7 +174,7 @@ RunResult run(const Model& m, const RunOptions& opt) {
   auto watch = [&]() -> bool {
     sample_energy(m, s);
     const Ledger& e = s.energy;
-    const double tot = e.total();
+    const double tot = e.total() - e.external;
     const double moved = e.kinetic + e.elastic + e.dissipated() + std::abs(e.gravitational - w.grav0);
     double vmax = 0;
     for (int i = 0; i < m.nodes.size(); ++i) vmax = std::max(vmax, s.v[i].squaredNorm());
@@ -203,18 +205,67 @@ RunResult run(const Model& m, const RunOptions& opt) {
   nlohmann::json phases = nlohmann::json::array();
   int64_t total_steps = 0;
   bool stop = false;
+  // The pre-test configuration: the barrier as it stands before the first launch.
+  std::vector<Vec3> x_pretest = s.x;
+  double h_nominal = measures::barrier_height(m, s.x, dir_imp);
+  bool launched = false;
+  double wmax = 0;  // [N] largest node weight, the residual's scale
+  for (int i = 0; i < m.nodes.size(); ++i) wmax = std::max(wmax, m.nodes.mass[i] * m.gravity.norm());
+
   for (int k = 0; k < static_cast<int>(m.phases.size()) && !stop; ++k) {
     const Phase& p = m.phases[k];
     s.phase = k;
     s.damping = m.has(kDamping) ? p.damping : 0;
     const double t_start = s.t;
+    if (p.type == PhaseType::kImpact && !launched) {
+      launched = true;
+      x_pretest = s.x;
+      h_nominal = measures::barrier_height(m, s.x, dir_imp);
+    }
+    // Procedure actions: boulders taken out, a boulder launched. The energy they bring or
+    // take is booked as external so the barrier's balance stays closed.
+    if (!p.remove.empty() || p.boulder >= 0) {
+      sample_energy(m, s);
+      const double e_before = s.energy.total();
+      const int nprim = m.contact_set.segments() + static_cast<int>(m.contact_set.lone_node.size());
+      auto park = [&](int b, bool on) {
+        s.active[b] = on;
+        std::fill_n(s.contact_on.begin() + static_cast<size_t>(b) * nprim, nprim, 0);
+        std::fill_n(s.contact_u.begin() + static_cast<size_t>(b) * nprim, nprim, Vec3::Zero());
+      };
+      for (int b : p.remove) {
+        park(b, false);
+        s.bx[b] = m.bodies.x0[b];
+        s.bv[b].setZero();
+        s.bL[b].setZero();
+        s.bw[b].setZero();
+      }
+      if (p.boulder >= 0) {
+        const int b = p.boulder;
+        park(b, true);
+        s.bx[b] = p.launch_position;
+        s.bv[b] = p.launch_velocity;
+        s.bq[b] = m.bodies.q0[b];
+        const Mat3 R = s.bq[b].toRotationMatrix();
+        s.bw[b] = m.bodies.w0[b];
+        s.bL[b] = R * m.bodies.inertia[b].cwiseProduct(R.transpose() * s.bw[b]);
+      }
+      compute_forces(m, s, opt.profile);
+      sample_energy(m, s);
+      s.energy.external += s.energy.total() - e_before;
+    }
     const int64_t n_steps = static_cast<int64_t>(std::clamp(std::round(p.duration / dt), 1.0, 1e12));
     std::fill(sensor_max.begin(), sensor_max.end(), 0.0);
     const std::vector<Vec3> x_start = s.x;
-    double max_defl = 0;
+    double max_defl = 0, max_defl_phase = 0;
+    double min_height = kInf;
     double residual = -1;  // [-] max out-of-balance force over the largest weight
-    double wmax = 0;
-    for (int i = 0; i < m.nodes.size(); ++i) wmax = std::max(wmax, m.nodes.mass[i] * m.gravity.norm());
+    double ring_peak = 0;  // [N] largest ring tension seen at the frames of this phase
+    // Impact tracking: first contact, the boulder's travel after it, braking time.
+    const int ib = p.boulder;
+    double t_contact = -1, t_braked = -1, travel = 0;
+    Vec3 x_contact = Vec3::Zero();
+    double ke_prev = 0;  // kinetic damping: the last step's kinetic energy [J]
     if (m.posts.size() > 0) post::begin_phase(s);
     const std::vector<double> plastic_start = s.dissipator.plastic;
     if (opt.progress) opt.progress->phase_start(p, k, static_cast<int>(m.phases.size()));
@@ -225,12 +276,41 @@ RunResult run(const Model& m, const RunOptions& opt) {
     for (; i < n_steps; ++i) {
       step(m, s, opt.profile);
       ++total_steps;
+      if (p.kinetic_damping) {
+        // Dynamic relaxation: at a peak of the kinetic energy every velocity is zeroed.
+        double ke = 0;
+        for (int n = 0; n < m.nodes.size(); ++n) ke += m.nodes.mass[n] * s.v[n].squaredNorm();
+        for (int b = 0; b < m.bodies.size(); ++b)
+          if (s.active[b]) ke += m.bodies.mass[b] * s.bv[b].squaredNorm() + s.bL[b].dot(s.bw[b]);
+        ke *= 0.5;
+        if (ke < ke_prev) {
+          for (Vec3& v : s.v) v.setZero();
+          for (int b = 0; b < m.bodies.size(); ++b) s.bv[b].setZero(), s.bL[b].setZero(), s.bw[b].setZero();
+          s.energy.damping += ke;
+          ke = 0;
+        }
+        ke_prev = ke;
+      }
+      if (ib >= 0) {
+        if (t_contact < 0 && s.n_contacts > 0) t_contact = s.t, x_contact = s.bx[ib];
+        if (t_contact >= 0) {
+          travel = std::max(travel, (s.bx[ib] - x_contact).dot(dir_imp));
+          if (t_braked < 0 && s.bv[ib].dot(dir_imp) <= 0) t_braked = s.t;
+          if (p.stop_speed > 0 && s.bv[ib].norm() < p.stop_speed) {
+            ++i;
+            break;
+          }
+        }
+      }
       if (s.step % sensor_every == 0) {
         read_sensors();
         if (out) out->append_sensors(s.t, sensor_val.data());
       }
-      if (s.step % frame_every == 0 || i + 1 == n_steps) {
-        for (int n = 0; n < m.nodes.size(); ++n) max_defl = std::max(max_defl, (s.x[n] - x_start[n]).dot(dir_imp));
+      if (s.step % frame_every == 0) {
+        max_defl = std::max(max_defl, measures::max_deflection(s.x, x_pretest, dir_imp));
+        max_defl_phase = std::max(max_defl_phase, measures::max_deflection(s.x, x_start, dir_imp));
+        if (p.type == PhaseType::kImpact) min_height = std::min(min_height, measures::barrier_height(m, s.x, dir_imp));
+        for (double t : s.ring.tension) ring_peak = std::max(ring_peak, t);
         if (out) out->append_frame(s);
         if (!watch()) {
           stop = true;
@@ -270,8 +350,15 @@ RunResult run(const Model& m, const RunOptions& opt) {
     }
     const double phase_wall = std::chrono::duration<double>(Clock::now() - phase_wall0).count();
     if (opt.progress) opt.progress->phase_end(p, phase_wall);
-    if (out) out->append_phase(p.name, type_name(p.type), t_start, s.t, i);
+    // The phase's last state (the residual state of a hold) is always a frame.
+    max_defl = std::max(max_defl, measures::max_deflection(s.x, x_pretest, dir_imp));
+    max_defl_phase = std::max(max_defl_phase, measures::max_deflection(s.x, x_start, dir_imp));
+    if (out) {
+      if (s.step % frame_every != 0) out->append_frame(s);
+      out->append_phase(p.name, type_name(p.type), t_start, s.t, i);
+    }
 
+    auto num = [](double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); };
     nlohmann::json pj;
     pj["name"] = p.name;
     pj["type"] = type_name(p.type);
@@ -279,18 +366,42 @@ RunResult run(const Model& m, const RunOptions& opt) {
     pj["t_end"] = s.t;
     pj["steps"] = i;
     pj["wall_s"] = phase_wall;
-    pj["max_deflection_m"] = max_defl;
-    pj["residual_height_m"] = nullptr;  // needs a barrier description (longitudinal cables)
-    pj["nominal_height_m"] = nullptr;
-    if (m.bodies.size() > 0) {
-      double vb = 0;
-      for (int b = 0; b < m.bodies.size(); ++b) vb = std::max(vb, s.bv[b].norm());
-      pj["boulder_stopped"] = vb < 0.1;  // [m/s]
-      pj["boulder_speed_m_s"] = vb;
-    } else {
-      pj["boulder_stopped"] = nullptr;
+    pj["max_deflection_m"] = max_defl;              // from the pre-test configuration
+    pj["phase_max_deflection_m"] = max_defl_phase;  // from this phase's start
+    pj["residual_deflection_m"] = measures::max_deflection(s.x, x_pretest, dir_imp);
+    const double h_res = measures::barrier_height(m, s.x, dir_imp);
+    pj["nominal_height_m"] = num(h_nominal);
+    pj["residual_height_m"] = num(h_res);
+    pj["residual_height_ratio"] = num(h_res / h_nominal);
+    if (p.type == PhaseType::kImpact) {
+      pj["min_height_m"] = num(min_height);
+      pj["min_height_ratio"] = num(min_height / h_nominal);
+      pj["first_contact_s"] = t_contact >= 0 ? nlohmann::json(t_contact) : nlohmann::json(nullptr);
+      pj["braking_time_s"] = t_braked >= 0 ? nlohmann::json(t_braked - t_contact) : nlohmann::json(nullptr);
+      pj["boulder_travel_m"] = travel;
     }
+    // Boulders in the scene at the phase end: stopped (held by the net), or through it.
+    double vb = 0;
+    bool any = false, passed = false;
+    double far = -kInf;
+    for (int n = 0; n < m.nodes.size(); ++n) far = std::max(far, s.x[n].dot(dir_imp));
+    for (int b = 0; b < m.bodies.size(); ++b) {
+      if (!s.active[b]) continue;
+      any = true;
+      vb = std::max(vb, s.bv[b].norm());
+      passed = passed || s.bx[b].dot(dir_imp) - m.bodies.shape[b].bound_radius > far;
+    }
+    pj["boulder_stopped"] = any ? nlohmann::json(vb < 0.5 && !passed) : nlohmann::json(nullptr);  // [m/s]
+    pj["boulder_speed_m_s"] = any ? nlohmann::json(vb) : nlohmann::json(nullptr);
+    pj["boulder_passed"] = any ? nlohmann::json(passed) : nlohmann::json(nullptr);
     if (residual >= 0) pj["residual_rel"] = residual;
+    if (m.rings.size() > 0) {
+      double ult = kInf;
+      for (const RingType& rt : m.rings.types) ult = std::min(ult, rt.ultimate_tension);
+      pj["ring_peak_tension_N"] = ring_peak;
+      pj["ring_ultimate_N"] = num(ult);
+      pj["rings_broken"] = s.ring.n_broken;
+    }
     // Dissipators: elongation (plastic, cumulative) by name, and the details.
     nlohmann::json dev = nlohmann::json::object(), dev_detail = nlohmann::json::object();
     for (int d = 0; d < m.dissipators.size(); ++d) {
@@ -298,11 +409,8 @@ RunResult run(const Model& m, const RunOptions& opt) {
       dev[dn] = s.dissipator.plastic[d];
       dev_detail[dn] = {{"elongation_m", s.dissipator.plastic[d]},
                         {"phase_elongation_m", s.dissipator.plastic[d] - plastic_start[d]},
-                        {"stroke_m", std::isfinite(m.dissipators.stroke[d]) ? nlohmann::json(m.dissipators.stroke[d])
-                                                                             : nlohmann::json(nullptr)},
-                        {"stroke_used", std::isfinite(m.dissipators.stroke[d])
-                                            ? nlohmann::json(s.dissipator.plastic[d] / m.dissipators.stroke[d])
-                                            : nlohmann::json(nullptr)},
+                        {"stroke_m", num(m.dissipators.stroke[d])},
+                        {"stroke_used", num(s.dissipator.plastic[d] / m.dissipators.stroke[d])},
                         {"peak_elongation_m", s.dissipator.peak[d]},
                         {"dissipated_J", s.dissipator.work[d]},
                         {"broken", s.dissipator.broken[d] != 0}};

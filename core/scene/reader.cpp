@@ -552,7 +552,8 @@ Table::Table(const toml::table* t, std::string path, std::string file, Diagnosti
       path_(std::move(path)),
       file_(std::move(file)),
       diag_(diag),
-      known_(std::make_shared<std::vector<std::string>>()) {}
+      known_(std::make_shared<std::vector<std::string>>()),
+      errors_(std::make_shared<int>(0)) {}
 
 bool Table::has(std::string_view key) const { return t_ && t_->contains(key); }
 
@@ -577,7 +578,7 @@ std::string Table::where(std::string_view key) const {
 
 void Table::error(std::string_view key, const std::string& what) {
   if (!key.empty()) get(key);  // the caller knows the key: finish() must not call it unknown
-  emit(diag_, where(key), full(key), what);
+  emit((note_error(), diag_), where(key), full(key), what);
 }
 
 double Table::number(std::string_view key, double def, Range r) {
@@ -585,7 +586,7 @@ double Table::number(std::string_view key, double def, Range r) {
   if (!n) return def;
   double v = 0;
   if (auto msg = check_number(*n, r, v)) {
-    emit(diag_, position(*n, file_), full(key), *msg);
+    emit((note_error(), diag_), position(*n, file_), full(key), *msg);
     return def;
   }
   return v;
@@ -596,7 +597,7 @@ int Table::integer(std::string_view key, int def, int lo, int hi) {
   if (!n) return def;
   int v = 0;
   if (auto msg = check_integer(*n, lo, hi, v)) {
-    emit(diag_, position(*n, file_), full(key), *msg);
+    emit((note_error(), diag_), position(*n, file_), full(key), *msg);
     return def;
   }
   return v;
@@ -606,7 +607,7 @@ bool Table::boolean(std::string_view key, bool def) {
   const toml::node* n = get(key);
   if (!n) return def;
   if (const auto* b = n->as_boolean()) return b->get();
-  emit(diag_, position(*n, file_), full(key), "expected a boolean (true or false), got " + describe(*n));
+  emit((note_error(), diag_), position(*n, file_), full(key), "expected a boolean (true or false), got " + describe(*n));
   return def;
 }
 
@@ -614,7 +615,7 @@ std::string Table::string(std::string_view key, const std::string& def) {
   const toml::node* n = get(key);
   if (!n) return def;
   if (const auto* s = n->as_string()) return s->get();
-  emit(diag_, position(*n, file_), full(key), "expected a string, got " + describe(*n));
+  emit((note_error(), diag_), position(*n, file_), full(key), "expected a string, got " + describe(*n));
   return def;
 }
 
@@ -625,7 +626,7 @@ Vec3 Table::vec3(std::string_view key, const Vec3& def, Range r) {
   if (!a || a->size() != 3) {
     std::string want = "expected an array of 3 numbers";
     if (r.lo != -kInf || r.hi != kInf) want += ", each " + r.describe();
-    emit(diag_, position(*n, file_), full(key), want + ", got " + describe(*n));
+    emit((note_error(), diag_), position(*n, file_), full(key), want + ", got " + describe(*n));
     return def;
   }
   Vec3 v;
@@ -633,7 +634,7 @@ Vec3 Table::vec3(std::string_view key, const Vec3& def, Range r) {
   for (size_t i = 0; i < 3; ++i) {
     const toml::node& e = *a->get(i);
     if (auto msg = check_number(e, r, v[static_cast<int>(i)])) {
-      emit(diag_, position(e, file_), full(key) + "[" + std::to_string(i) + "]", *msg);
+      emit((note_error(), diag_), position(e, file_), full(key) + "[" + std::to_string(i) + "]", *msg);
       ok = false;
     }
   }
@@ -647,19 +648,19 @@ std::string Table::choice(std::string_view key, const std::string& def,
   const std::string want = "expected one of " + options_text(options) + ", got ";
   const auto* s = n->as_string();
   if (!s) {
-    emit(diag_, position(*n, file_), full(key), want + describe(*n));
+    emit((note_error(), diag_), position(*n, file_), full(key), want + describe(*n));
     return def;
   }
   if (std::find(options.begin(), options.end(), s->get()) != options.end()) return s->get();
   std::string msg = want + quote_text(s->get());
   if (auto c = closest(s->get(), options)) msg += " (did you mean " + quote_text(*c) + "?)";
-  emit(diag_, position(*n, file_), full(key), msg);
+  emit((note_error(), diag_), position(*n, file_), full(key), msg);
   return def;
 }
 
 double Table::req_number(std::string_view key, Range r) {
   if (!get(key)) {
-    emit(diag_, where(key), full(key), "missing required key");
+    emit((note_error(), diag_), where(key), full(key), "missing required key");
     return placeholder(r);
   }
   return number(key, placeholder(r), r);
@@ -668,7 +669,7 @@ double Table::req_number(std::string_view key, Range r) {
 int Table::req_integer(std::string_view key, int lo, int hi) {
   const int ph = lo <= 0 && 0 <= hi ? 0 : lo;
   if (!get(key)) {
-    emit(diag_, where(key), full(key), "missing required key");
+    emit((note_error(), diag_), where(key), full(key), "missing required key");
     return ph;
   }
   return integer(key, ph, lo, hi);
@@ -676,7 +677,7 @@ int Table::req_integer(std::string_view key, int lo, int hi) {
 
 std::string Table::req_string(std::string_view key) {
   if (!get(key)) {
-    emit(diag_, where(key), full(key), "missing required key");
+    emit((note_error(), diag_), where(key), full(key), "missing required key");
     return {};
   }
   return string(key, {});
@@ -685,7 +686,7 @@ std::string Table::req_string(std::string_view key) {
 Vec3 Table::req_vec3(std::string_view key, Range r) {
   const Vec3 ph = Vec3::Constant(placeholder(r));
   if (!get(key)) {
-    emit(diag_, where(key), full(key), "missing required key");
+    emit((note_error(), diag_), where(key), full(key), "missing required key");
     return ph;
   }
   return vec3(key, ph, r);
@@ -694,7 +695,7 @@ Vec3 Table::req_vec3(std::string_view key, Range r) {
 std::vector<std::string> Table::req_string_list(std::string_view key, size_t min_len) {
   const toml::node* n = get(key);
   if (!n) {
-    emit(diag_, where(key), full(key), "missing required key");
+    emit((note_error(), diag_), where(key), full(key), "missing required key");
     return {};
   }
   const std::string want = min_len <= 1 ? "expected an array of strings"
@@ -702,7 +703,7 @@ std::vector<std::string> Table::req_string_list(std::string_view key, size_t min
                                               std::to_string(min_len) + " strings";
   const toml::array* a = n->as_array();
   if (!a || a->size() < min_len || a->empty()) {
-    emit(diag_, position(*n, file_), full(key), want + ", got " + describe(*n));
+    emit((note_error(), diag_), position(*n, file_), full(key), want + ", got " + describe(*n));
     return {};
   }
   std::vector<std::string> out;
@@ -712,10 +713,10 @@ std::vector<std::string> Table::req_string_list(std::string_view key, size_t min
     const std::string k = full(key) + "[" + std::to_string(i) + "]";
     const auto* s = e.as_string();
     if (!s) {
-      emit(diag_, position(e, file_), k, "expected a string, got " + describe(e));
+      emit((note_error(), diag_), position(e, file_), k, "expected a string, got " + describe(e));
       ok = false;
     } else if (s->get().empty()) {
-      emit(diag_, position(e, file_), k, "expected a non-empty string, got \"\"");
+      emit((note_error(), diag_), position(e, file_), k, "expected a non-empty string, got \"\"");
       ok = false;
     } else {
       out.push_back(s->get());
@@ -732,7 +733,7 @@ Table Table::table(std::string_view key) {
   std::string msg = "expected a table, got " + describe(*n);
   if (const auto* a = n->as_array(); a && !a->empty() && a->is_array_of_tables())
     msg += " (write [" + header_name(p) + "], not [[" + header_name(p) + "]])";
-  emit(diag_, position(*n, file_), p, msg);
+  emit((note_error(), diag_), position(*n, file_), p, msg);
   return Table(nullptr, p, file_, diag_);
 }
 
@@ -743,7 +744,7 @@ std::vector<Table> Table::tables(std::string_view key) {
   const std::string p = full(key);
   const toml::array* a = n->as_array();
   if (!a) {
-    emit(diag_, position(*n, file_), p,
+    emit((note_error(), diag_), position(*n, file_), p,
          "expected an array of tables ([[" + header_name(p) + "]]), got " + describe(*n));
     return out;
   }
@@ -751,7 +752,7 @@ std::vector<Table> Table::tables(std::string_view key) {
     const toml::node& e = *a->get(i);
     const std::string ep = p + "[" + std::to_string(i) + "]";
     if (const auto* t = e.as_table()) out.emplace_back(t, ep, file_, diag_);
-    else emit(diag_, position(e, file_), ep, "expected a table, got " + describe(e));
+    else emit((note_error(), diag_), position(e, file_), ep, "expected a table, got " + describe(e));
   }
   return out;
 }
@@ -785,7 +786,7 @@ void Table::finish() {
     // Point at the key itself; keys inserted by --set have no region, their values do.
     const std::string at = u.line > 0 ? position_of(u.k->source(), file_)
                                       : position(*u.node, file_);
-    emit(diag_, at, full(key_text(u.key)), msg);
+    emit((note_error(), diag_), at, full(key_text(u.key)), msg);
   }
 }
 

@@ -90,6 +90,9 @@ class Table {
   // Position "file:line:col" of a key (or of the table when the key is absent).
   std::string where(std::string_view key) const;
 
+  // True once any error was recorded on this table (a factory then builds nothing of it).
+  bool failed() const { return *errors_ > 0; }
+
   // Reports keys of this table that no getter asked for (with a "did you mean" hint).
   void finish();
 
@@ -101,6 +104,8 @@ class Table {
   std::string path_, file_;
   Diagnostics* diag_;
   std::shared_ptr<std::vector<std::string>> known_;  // shared by copies of this Table
+  std::shared_ptr<int> errors_;                      // errors recorded through this table
+  void note_error() const { ++*errors_; }
 };
 
 // A parsed scene document: owns the TOML tree.

@@ -1,5 +1,7 @@
 #include "scene/scene.h"
 
+#include <cmath>
+
 namespace nf::scene {
 
 SolverOptions read_solver(Table& root, ModelBuilder& b) {
@@ -25,24 +27,167 @@ SolverOptions read_solver(Table& root, ModelBuilder& b) {
   return o;
 }
 
+namespace {
+
+int boulder_ref(Table& t, std::string_view key, const ModelBuilder& b, const std::string& name) {
+  for (int i = 0; i < b.m.bodies.size(); ++i)
+    if (b.m.bodies.name[i] == name) return i;
+  t.error(key, "unknown boulder " + quoted(name));
+  return -1;
+}
+
+// Launch of an impact phase: either position + velocity, or target + direction + speed or
+// energy (+ gap: the distance from the boulder's hull to the target when launched).
+void read_launch(Table& t, const ModelBuilder& b, Phase& p, const Vec3& gravity) {
+  const std::string bn = t.req_string("boulder");
+  p.boulder = boulder_ref(t, "boulder", b, bn);
+  p.stop_speed = t.number("stop_speed", 0, Range::non_negative());  // [m/s]
+  if (p.boulder < 0) return;
+  const double mass = b.m.bodies.mass[p.boulder];
+  const double radius = b.m.bodies.shape[p.boulder].bound_radius;
+  if (t.has("position") || t.has("velocity")) {
+    p.launch_position = t.req_vec3("position");  // [m]
+    p.launch_velocity = t.req_vec3("velocity");  // [m/s]
+    return;
+  }
+  const Vec3 target = t.req_vec3("target");  // [m] point of impact on the net
+  Vec3 dir = t.vec3("direction", gravity.norm() > 0 ? Vec3(gravity.normalized()) : Vec3(-Vec3::UnitZ()));
+  if (!(dir.norm() > 0)) {
+    t.error("direction", "expected a non-zero vector");
+    dir = -Vec3::UnitZ();
+  }
+  dir.normalize();
+  double speed = 0;
+  if (t.has("energy") == t.has("speed")) {
+    t.error("speed", "an impact gives exactly one of 'speed' [m/s] or 'energy' [J]");
+    t.number("speed", 0);
+    t.number("energy", 0);
+  } else if (t.has("energy")) {
+    speed = std::sqrt(2 * t.req_number("energy", Range::positive()) / mass);  // E = m v^2 / 2
+  } else {
+    speed = t.req_number("speed", Range::positive());
+  }
+  const double gap = t.number("gap", 0.05, Range::non_negative());  // [m]
+  p.launch_position = target - dir * (radius + gap);
+  p.launch_velocity = dir * speed;
+}
+
+const char* kPhaseTypes[] = {"dynamic", "equilibrium", "impact"};
+
+}  // namespace
+
 void read_phases(Table& root, ModelBuilder& b) {
+  Table test = root.table("test");
+  const bool preset = test.present();
+  auto removals = [&](Table& t, Phase& p) {
+    if (!t.has("remove")) return;
+    for (const std::string& n : t.req_string_list("remove", 0)) {
+      const int i = boulder_ref(t, "remove", b, n);
+      if (i >= 0) p.remove.push_back(i);
+    }
+  };
   for (Table& t : root.tables("phase")) {
+    if (preset) t.error("name", "[[phase]] tables and a [test] preset exclude each other");
     Phase p;
     p.name = t.req_string("name");
     b.claim_name(t, "name", "phase", p.name);
-    const std::string type = t.choice("type", "dynamic", {"dynamic", "equilibrium"});
-    p.type = type == "equilibrium" ? PhaseType::kEquilibrium : PhaseType::kDynamic;
+    const std::string type = t.choice("type", "dynamic", {"dynamic", "equilibrium", "impact"});
+    p.type = type == "equilibrium" ? PhaseType::kEquilibrium : type == "impact" ? PhaseType::kImpact : PhaseType::kDynamic;
     p.duration = t.req_number("duration", Range::open_closed(0, 1e6));  // [s]
-    // Damping belongs to equilibrium phases only; a dynamic phase stays undamped.
+    removals(t, p);
+    // Damping belongs to equilibrium phases only; dynamic and impact phases stay undamped.
     if (p.type == PhaseType::kEquilibrium) {
-      p.damping = t.number("damping", 0, Range::non_negative());       // [1/s]
+      p.damping = t.number("damping", 0, Range::non_negative());          // [1/s]
       p.residual_tol = t.number("residual_tol", 0, Range::closed(0, 1));  // [-]
+      p.kinetic_damping = t.boolean("kinetic_damping", false);
     }
+    if (p.type == PhaseType::kImpact) read_launch(t, b, p, b.m.gravity);
     t.finish();
     b.m.phases.push_back(p);
   }
+  if (preset) {
+    // Certification presets (ETAG 27): MEL one launch; SEL two at a third of the energy
+    // with the block removed in between and no maintenance; or N repeated launches.
+    const std::string proto = test.choice("protocol", "MEL", {"MEL", "SEL", "repeat"});
+    const int launches = proto == "MEL" ? 1 : proto == "SEL" ? 2 : test.integer("launches", 15, 1, 1000);
+    const bool remove = proto == "SEL" || (proto == "repeat" && test.boolean("removal", true));
+    Phase eq;
+    eq.type = PhaseType::kEquilibrium;
+    eq.damping = test.number("damping", 2.0, Range::non_negative());               // [1/s]
+    eq.residual_tol = test.number("residual_tol", 1e-3, Range::closed(0, 1));      // [-]
+    eq.kinetic_damping = test.boolean("kinetic_damping", true);
+    const double t_eq = test.number("equilibrium_time", 2.0, Range::open_closed(0, 1e4));  // [s]
+    const double t_imp = test.number("impact_time", 0.4, Range::open_closed(0, 1e4));      // [s]
+    const double t_hold = test.number("hold_time", 3.0, Range::open_closed(0, 1e4));       // [s]
+    const double t_rem = test.number("removal_time", 3.0, Range::open_closed(0, 1e4));     // [s]
+    Phase imp;
+    imp.type = PhaseType::kImpact;
+    imp.duration = t_imp;
+    read_launch(test, b, imp, b.m.gravity);
+    // The energy (or speed) is each launch's: an SEL scene gives the SEL energy, E_MEL / 3.
+    test.finish();
+    Phase e0 = eq;
+    e0.name = "equilibrium";
+    e0.duration = t_eq;
+    b.m.phases.push_back(e0);
+    for (int k = 1; k <= launches; ++k) {
+      const std::string sfx = launches > 1 ? "_" + std::to_string(k) : "";
+      Phase i = imp;
+      i.name = "impact" + sfx;
+      b.m.phases.push_back(i);
+      Phase h = eq;
+      h.name = "hold" + sfx;  // equilibrium with the block in the net
+      h.duration = t_hold;
+      b.m.phases.push_back(h);
+      if (remove && (k < launches || proto == "SEL")) {
+        Phase r = eq;
+        r.name = "removal" + sfx;  // equilibrium after taking the block out
+        r.duration = t_rem;
+        if (imp.boulder >= 0) r.remove.push_back(imp.boulder);
+        b.m.phases.push_back(r);
+      }
+    }
+  }
   if (b.m.phases.empty())
-    root.error("phase", "a scene needs at least one [[phase]] (name, duration [s])");
+    root.error("phase", "a scene needs at least one [[phase]] (name, duration [s]) or a [test] preset");
+  (void)kPhaseTypes;
+}
+
+// [measures]: the cables whose distance is the barrier height, the impacted module.
+void read_measures(Table& root, ModelBuilder& b) {
+  Table t = root.table("measures");
+  if (!t.present()) return;
+  MeasureSpec& ms = b.m.measures;
+  auto chains = [&](const char* key, std::vector<std::vector<int>>& out) {
+    if (!t.has(key)) return;
+    for (const std::string& n : t.req_string_list(key, 1)) {
+      std::vector<int> chain;
+      for (const CableInfo& c : b.m.cables)
+        if (c.name == n) chain = c.nodes;
+      for (int c = 0; c < b.m.sliding.size(); ++c)
+        if (b.m.sliding.name[c] == n) {
+          const int f = b.m.sliding.first[c];
+          for (int k = 0; k < b.m.sliding.count[c]; ++k) chain.push_back(b.m.sliding.n0[f + k]);
+          chain.push_back(b.m.sliding.n1[f + b.m.sliding.count[c] - 1]);
+        }
+      if (chain.empty()) t.error(key, "unknown cable " + quoted(n));
+      else out.push_back(chain);
+    }
+  };
+  chains("upper", ms.upper);
+  chains("lower", ms.lower);
+  if (t.has("span")) {
+    const std::vector<std::string> span = t.req_string_list("span", 2);
+    if (span.size() == 2) {
+      ms.span_a = b.node_ref(t, "span", span[0]);
+      ms.span_b = b.node_ref(t, "span", span[1]);
+    } else {
+      t.error("span", "expected two point names (the ends of the impacted module)");
+    }
+  }
+  const Vec3 d = t.vec3("direction", Vec3::Zero());
+  ms.direction = d.norm() > 0 ? Vec3(d.normalized()) : Vec3::Zero();
+  t.finish();
 }
 
 void read_sensors(Table& root, ModelBuilder& b) {

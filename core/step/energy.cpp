@@ -11,6 +11,7 @@ void sample_energy(const Model& m, State& s) {
     grav -= m.nodes.mass[i] * m.gravity.dot(s.x[i]);
   }
   for (int b = 0; b < m.bodies.size(); ++b) {
+    if (!s.active[b]) continue;
     kin += 0.5 * m.bodies.mass[b] * s.bv[b].squaredNorm() + 0.5 * s.bL[b].dot(s.bw[b]);
     grav -= m.bodies.mass[b] * m.gravity.dot(s.bx[b]);
   }

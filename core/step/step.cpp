@@ -75,7 +75,8 @@ void compute_forces(const Model& m, State& s, bool profile) {
     if (m.has(kGravity)) {
       const double* mass = m.nodes.mass.data();
       for (int i = 0; i < n; ++i) f[i] = mass[i] * m.gravity;
-      for (int b = 0; b < m.bodies.size(); ++b) s.bf[b] = m.bodies.mass[b] * m.gravity;
+      // A boulder waiting for its launch (or removed) feels nothing and stays put.
+      for (int b = 0; b < m.bodies.size(); ++b) s.bf[b] = s.active[b] ? Vec3(m.bodies.mass[b] * m.gravity) : Vec3::Zero();
     } else {
       for (int i = 0; i < n; ++i) f[i].setZero();
       for (int b = 0; b < m.bodies.size(); ++b) s.bf[b].setZero();
