@@ -35,6 +35,13 @@ endif()
 configure_file(core/version.h.in ${CMAKE_BINARY_DIR}/generated/netfall/version.h @ONLY)
 
 add_subdirectory(core)
+# viz/ (VTK, offscreen) and reports/ (Qt, mustache) read only run folders.
+if(EXISTS ${CMAKE_SOURCE_DIR}/viz/CMakeLists.txt)
+  add_subdirectory(viz)
+endif()
+if(EXISTS ${CMAKE_SOURCE_DIR}/reports/CMakeLists.txt)
+  add_subdirectory(reports)
+endif()
 add_subdirectory(apps)
 
 if(NETFALL_TESTS)

@@ -6,6 +6,7 @@ add_library(netfall_core
   components/cable.cpp
   components/cable_grid.cpp
   components/dissipator.cpp
+  components/clip.cpp
   components/post.cpp
   components/ring_net.cpp
   components/sliding_cable.cpp

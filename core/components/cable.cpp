@@ -41,7 +41,8 @@ void build(Table& root, ModelBuilder& b) {
     CableInfo c;
     c.name = t.req_string("name");
     b.claim_name(t, "name", "cable", c.name);
-    const std::vector<std::string> pts = t.req_string_list("points", 2);
+    // Route: node names and route groups ("net.top"), expanded in order.
+    const std::vector<std::string> pts = t.req_string_list("points", 1);
     const Section s = read_section(t);
     const int per_span = t.integer("segments", 0, 0, 100000);
     const double seg_len = t.number("segment_length", 0, Range::non_negative());
@@ -52,12 +53,16 @@ void build(Table& root, ModelBuilder& b) {
     c.linear_density = s.linear_density;
     c.pretension = s.pretension;
 
-    if (pts.size() < 2) continue;  // already reported by req_string_list
-    std::vector<int> ends;
-    for (const std::string& p : pts) ends.push_back(b.node_ref(t, "points", p));
+    if (pts.empty()) continue;  // already reported by req_string_list
+    const std::vector<int> ends = b.route_ref(t, "points", pts);
+    if (ends.empty()) continue;  // unknown names, reported
+    if (ends.size() < 2) {
+      t.error("points", "expected a route of at least 2 points (groups expanded), got " +
+                            std::to_string(ends.size()));
+      continue;
+    }
     bool ok = true;
-    for (int e : ends) ok = ok && e >= 0;
-    if (!ok) continue;
+    auto name_of = [&](size_t k) { return quoted(b.m.nodes.name[ends[k]]); };
 
     const int ci = static_cast<int>(b.m.cables.size());
     const double ea = s.youngs * s.area;
@@ -67,7 +72,7 @@ void build(Table& root, ModelBuilder& b) {
       const Vec3 a = b.m.nodes.x0[ends[k]], z = b.m.nodes.x0[ends[k + 1]];
       const double len = (z - a).norm();
       if (!(len > 0)) {
-        t.error("points", "span " + quoted(pts[k]) + " -> " + quoted(pts[k + 1]) +
+        t.error("points", "span " + name_of(k) + " -> " + name_of(k + 1) +
                               " has zero length: the two points coincide");
         ok = false;
         break;

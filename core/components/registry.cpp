@@ -4,6 +4,7 @@
 #include "components/boulder.h"
 #include "components/cable.h"
 #include "components/cable_grid.h"
+#include "components/clip.h"
 #include "components/dissipator.h"
 #include "components/point.h"
 #include "components/post.h"
@@ -29,6 +30,7 @@ const std::vector<ComponentKind>& component_kinds() {
       {"cable_grid", cable_grid::build, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr},
       {"dissipator", dissipator::build, dissipator::count, dissipator::init_state, dissipator::forces, nullptr,
        nullptr, nullptr, dissipator::energy, dissipator::stiffness, dissipator::stiffest_at},
+      {"clip", clip::build, clip::count, clip::init_state, clip::forces, nullptr, nullptr, nullptr, clip::energy, clip::stiffness, clip::stiffest_at},
       {"anchor", anchor::build, anchor::count, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr},
       {"boulder", boulder::build, boulder::count, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr},
   };

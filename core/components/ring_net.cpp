@@ -40,6 +40,25 @@
 // kinematic hardening, recoverable only by reverse yielding), so elastic (1/2 f^2 / k per
 // linkage) + net_plastic equals the work done on the linkages.
 //
+// Placement ([[ring_net]]). Either `origin` (node [0,0]), `u` (along the rows) and `v`
+// (across them), or `between = ["P1", "P2"]`: v is P1's axis (base -> head), u the line
+// from P1's base to P2's base with its v component removed, and node [0,0] sits at
+// P1.base + side_gap u + bottom_gap v. side_gap [m] defaults to centring the net's width
+// 2 N D/sqrt(2) in the span between the two axes (an error when it does not fit);
+// bottom_gap [m] defaults to 0 (the bottom border at the height of P1's base). Either way
+// `height` [m] (default: the natural R D/sqrt(2)) sets the distance from the bottom border
+// to the top border: the lattice is then compressed across the rows (pitch height / R
+// along v, still D/sqrt(2) along u), so the rings start as rectangles, slack across the
+// rows, with the same wire (perimeter rest length pi D): a net taller than its posts
+// installed between the upper and lower cables. Sides and diagonals take their rest
+// lengths from this initial shape (stress-free start); height is limited to [R D/sqrt(2) / 2,
+// R D/sqrt(2)].
+//
+// Route groups. Each net registers the ordered node lists "<net>.top", "<net>.bottom",
+// "<net>.left", "<net>.right" (its border lists, RingNetInfo) and "<net>.row:J" (lattice row
+// j by increasing i), each also as "<group>:rev"; a cable or sliding cable route may name
+// them instead of listing the nodes.
+//
 // Calibration rule (derive()): see ring_net_calibration.md. With T_ref = the ultimate
 // tension (or the bundle at 1854 MPa when there is no rupture) and the slenderness ratio
 // s = (d_w / D) / (2 mm / 275 mm) (bending strength over tensile strength scales as d_w/D):
@@ -249,9 +268,25 @@ void build(Table& root, ModelBuilder& b) {
     const std::string type = t.req_string("type");
     net.rows = t.req_integer("rows", 1, 100000);
     net.rings_per_row = t.req_integer("rings_per_row", 1, 100000);
-    net.origin = t.req_vec3("origin");                  // [m] node [0,0]
-    Vec3 u = t.vec3("u", Vec3::UnitX());                // along the rows
-    Vec3 v = t.vec3("v", Vec3::UnitZ());                // across the rows
+    // Placement: origin / u / v, or between two posts (see the design note above).
+    const bool between = t.has("between");
+    std::vector<std::string> posts;
+    Vec3 u = Vec3::UnitX(), v = Vec3::UnitZ();
+    if (between) {
+      posts = t.req_string_list("between", 2);
+      for (const char* k : {"origin", "u", "v"})
+        if (t.has(k)) t.error(k, "give either 'between' (two posts) or 'origin' / 'u' / 'v', not both");
+    } else {
+      net.origin = t.req_vec3("origin");                // [m] node [0,0]
+      u = t.vec3("u", Vec3::UnitX());                   // along the rows
+      v = t.vec3("v", Vec3::UnitZ());                   // across the rows
+      for (const char* k : {"bottom_gap", "side_gap"})
+        if (t.has(k)) t.error(k, "'" + std::string(k) + "' places a net given by 'between' (two posts)");
+    }
+    const bool has_side = t.has("side_gap"), has_height = t.has("height");
+    const double bottom_gap = t.number("bottom_gap", 0, Range::any());         // [m] along v
+    const double side_gap = t.number("side_gap", 0, Range::non_negative());    // [m] along u
+    const double height = t.number("height", 0, Range::positive());            // [m] along v
     t.finish();
     if (t.failed()) continue;  // reported: build nothing from a bad table
     if (!b.claim_name(t, "name", "ring_net", net.name)) continue;
@@ -261,6 +296,60 @@ void build(Table& root, ModelBuilder& b) {
       for (const RingType& s : scene_types) known += ", " + s.name;
       t.error("type", "unknown ring type '" + type + "' (known: " + known + ")");
       continue;
+    }
+    const double pitch_u = rn.types[ti].diameter / kSqrt2;  // [m] lattice spacing along u
+    const double natural_height = net.rows * pitch_u;        // [m] the square lattice's
+    if (has_height && !(height <= natural_height * (1 + 1e-9) && height >= 0.5 * natural_height)) {
+      char buf[256];
+      std::snprintf(buf, sizeof buf,
+                    "expected a height between %.4g m and %.4g m (half to all of the %d rows' "
+                    "natural height %d x D/sqrt(2)), got %.4g m",
+                    0.5 * natural_height, natural_height, net.rows, net.rows, height);
+      t.error("height", buf);
+      continue;
+    }
+    // Pitch across the rows: the natural D/sqrt(2), or the height shared by the rows.
+    const double pitch_v = has_height ? height / net.rows : pitch_u;
+    if (between) {
+      if (posts.size() != 2) {
+        if (!posts.empty()) t.error("between", "expected exactly 2 posts, got " + std::to_string(posts.size()));
+        continue;
+      }
+      int pi[2];
+      bool found = true;
+      for (int k = 0; k < 2; ++k) {
+        pi[k] = -1;
+        for (int p = 0; p < b.m.posts.size(); ++p)
+          if (b.m.posts.name[p] == posts[k]) pi[k] = p;
+        if (pi[k] < 0) {
+          t.error("between", "unknown post " + quoted(posts[k]) + " (define it in a [[post]] table before)");
+          found = false;
+        }
+      }
+      if (!found) continue;
+      const Posts& P = b.m.posts;
+      v = (P.q0[pi[0]] * Vec3::UnitZ()).normalized();  // along the first post
+      const Vec3 d = P.base0[pi[1]] - P.base0[pi[0]];
+      u = d - d.dot(v) * v;                              // the bases' line, normal to v
+      const double span = u.norm();                      // [m] between the two axes
+      const double width = 2 * net.rings_per_row * pitch_u;
+      if (!(span > 0)) {
+        t.error("between", "the posts " + quoted(posts[0]) + " and " + quoted(posts[1]) +
+                               " stand on one line along the first post's axis: no span between them");
+        continue;
+      }
+      const double gap = has_side ? side_gap : 0.5 * (span - width);
+      if (gap < 0 || gap + width > span * (1 + 1e-9)) {
+        char buf[320];
+        std::snprintf(buf, sizeof buf,
+                      "the net (%d rings per row: %.4g m wide) with a side gap of %.4g m does not fit "
+                      "the %.4g m between posts '%s' and '%s'",
+                      net.rings_per_row, width, gap, span, posts[0].c_str(), posts[1].c_str());
+        t.error(has_side ? "side_gap" : "rings_per_row", buf);
+        continue;
+      }
+      u /= span;
+      net.origin = P.base0[pi[0]] + gap * u + bottom_gap * v;
     }
     const bool u_ok = u.norm() > 0 && std::isfinite(u.norm()), v_ok = v.norm() > 0 && std::isfinite(v.norm());
     if (!u_ok || !v_ok) {
@@ -282,7 +371,7 @@ void build(Table& root, ModelBuilder& b) {
     net.type = ti;
     net.u = u;
     net.v = v;
-    net.pitch = rt.diameter / kSqrt2;
+    net.pitch = pitch_u;
     const int R = net.rows, N = net.rings_per_row;
     const int ni = 2 * N + 1, nj = R + 1;
 
@@ -302,7 +391,7 @@ void build(Table& root, ModelBuilder& b) {
           ok = false;
           break;
         }
-        const Vec3 x = net.origin + (net.pitch * i) * u + (net.pitch * j) * v;
+        const Vec3 x = net.origin + (pitch_u * i) * u + (pitch_v * j) * v;
         id[j * ni + i] = b.add_node(nn, x, 0, NodeKind::kNet);
         share[j * ni + i] = static_cast<uint8_t>(n);
       }
@@ -338,6 +427,19 @@ void build(Table& root, ModelBuilder& b) {
     for (int r = 0; r < R; ++r) {
       side(net.left, r, r & 1);
       side(net.right, r, 2 * (N - 1) + (r & 1) + 1);
+    }
+    // Route groups: the borders, and every lattice row j (its nodes by increasing i);
+    // each also reversed as "<group>:rev".
+    const std::pair<const char*, const std::vector<int>*> borders[] = {
+        {".top", &net.top}, {".bottom", &net.bottom}, {".left", &net.left}, {".right", &net.right}};
+    for (const auto& [sfx, list] : borders)
+      if (!b.add_group(net.name + sfx, *list))
+        t.error("name", "a point or group named " + quoted(net.name + sfx) + " already exists: choose another net name");
+    for (int j = 0; j < nj; ++j) {
+      std::vector<int> row;
+      for (int i = 0; i < ni; ++i)
+        if (at(i, j) >= 0) row.push_back(at(i, j));
+      b.add_group(net.name + ".row:" + std::to_string(j), row);
     }
     rn.nets.push_back(std::move(net));
   }

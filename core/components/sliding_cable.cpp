@@ -10,8 +10,10 @@
 // may not shorten below rest_min (a node reaching the next point): the point that drains
 // it is then held. The cable's material is massless; its weight is lumped on the route's
 // nodes. The forces are the gradient of the elastic energy at the redistributed lengths,
-// so frictionless sliding is conservative; friction work is the material crossing each
-// point times the jump of -dE/dl there.
+// so frictionless sliding is conservative; friction work is the elastic energy the
+// redistribution releases at fixed node positions (to first order the material crossing
+// each point times the jump of -dE/dl there); a redistribution that would raise it is
+// scaled back towards sticking (the energy safeguard in solve()).
 #include "components/sliding_cable.h"
 
 #include <algorithm>
@@ -42,7 +44,8 @@ void build(Table& root, ModelBuilder& b) {
   SlidingCables& sc = b.m.sliding;
   for (Table& t : root.tables("sliding_cable")) {
     const std::string name = t.req_string("name");
-    const std::vector<std::string> pts = t.req_string_list("points", 2);
+    // Route: node names and route groups ("net.top"), expanded in order.
+    const std::vector<std::string> pts = t.req_string_list("points", 1);
     const cable::Section sec = cable::read_section(t);
     const double mu = t.number("friction", 0.3, Range::non_negative());  // [-] capstan
     std::vector<std::string> pinned;
@@ -52,19 +55,25 @@ void build(Table& root, ModelBuilder& b) {
     if (t.failed()) continue;  // reported: build nothing from a bad table
     if (!b.claim_name(t, "name", "cable", name)) continue;
 
-    if (pts.size() < 2) continue;  // already reported by req_string_list
-    std::vector<int> route;
-    bool ok = true;
-    for (const std::string& p : pts) {
-      const int n = b.node_ref(t, "points", p);
-      ok = ok && n >= 0;
-      route.push_back(n);
+    if (pts.empty()) continue;  // already reported by req_string_list
+    const std::vector<int> route = b.route_ref(t, "points", pts);
+    bool ok = !route.empty();  // unknown names are reported
+    if (ok && route.size() < 2) {
+      t.error("points", "expected a route of at least 2 points (groups expanded), got " +
+                            std::to_string(route.size()));
+      ok = false;
     }
-    for (const std::string& p : pinned) ok = b.node_ref(t, "pinned", p) >= 0 && ok;
+    // Pinned points (names or groups) by node index.
+    std::vector<int> pinned_nodes;
+    if (!pinned.empty()) {
+      pinned_nodes = b.route_ref(t, "pinned", pinned);
+      ok = ok && !pinned_nodes.empty();
+    }
     if (!ok) continue;
     for (size_t k = 0; k + 1 < route.size(); ++k)
       if (!((b.m.nodes.x0[route[k + 1]] - b.m.nodes.x0[route[k]]).norm() > 0)) {
-        t.error("points", "span " + quoted(pts[k]) + " -> " + quoted(pts[k + 1]) + " has zero length: the two points coincide");
+        t.error("points", "span " + quoted(b.m.nodes.name[route[k]]) + " -> " +
+                              quoted(b.m.nodes.name[route[k + 1]]) + " has zero length: the two points coincide");
         ok = false;
       }
     if (!ok) continue;
@@ -73,7 +82,7 @@ void build(Table& root, ModelBuilder& b) {
     std::vector<double> mu_pt(route.size(), -1);
     bool any_slides = false;
     for (size_t k = 1; k + 1 < route.size(); ++k) {
-      if (std::find(pinned.begin(), pinned.end(), pts[k]) != pinned.end()) continue;
+      if (std::find(pinned_nodes.begin(), pinned_nodes.end(), route[k]) != pinned_nodes.end()) continue;
       const bool net = b.m.nodes.kind[route[k]] == NodeKind::kNet;
       bool slides = false;
       switch (curtain) {
@@ -294,21 +303,38 @@ double solve(const Model& m, State& s, int c) {
   }
   st.newton_iterations += iters;
 
-  // Commit: new unstretched lengths and forces. Friction work: material |sigma| crossing a
-  // point against the jump of dE/dl = -T (1 + eps/2) there (zero for mu = 0: the sliding
-  // itself is conservative, the ledger's elastic term follows the redistributed lengths).
-  double released = 0;
+  // Energy safeguard. At fixed node positions moving material between segments can only
+  // release elastic energy (a converged capstan solution does; E is convex in sigma). Where
+  // slack segments make the semi-smooth Newton overshoot (a light border node chattering
+  // between two stiff segments), the last iterate can raise the cable's energy instead:
+  // energy from nowhere, and a run that blows up. Such a step is scaled back towards
+  // sigma = 0 (stick) until it releases energy, and the friction work booked is exactly the
+  // elastic energy the redistribution released (for mu = 0 a second-order amount).
+  double e_old = 0, e_new = 0;
+  for (int k = f; k < e; ++k) {
+    e_old += seg_energy(ea, len[k], st.rest[k]);
+    e_new += seg_energy(ea, len[k], rest_of(k));
+  }
+  if (e_new > e_old) {
+    for (int bt = 0; bt < 8 && e_new > e_old; ++bt) {
+      for (int k = f + 1; k < e; ++k) sig[k] *= 0.5;
+      e_new = 0;
+      for (int k = f; k < e; ++k) e_new += seg_energy(ea, len[k], rest_of(k));
+    }
+    if (e_new > e_old) {
+      for (int k = f + 1; k < e; ++k) sig[k] = 0, slip[k] = 0;
+      e_new = e_old;
+    }
+  }
+
+  // Commit: new unstretched lengths and forces.
+  const double released = std::max(e_old - e_new, 0.0);
   for (int k = f; k < e; ++k) {
     st.rest[k] = rest_of(k);
-    const double T = tension(k, st.rest[k]);
-    st.tension[k] = T;
-    st.work[k] = T * (1 + 0.5 * T / ea);  // -dE/dl [N]
+    st.tension[k] = tension(k, st.rest[k]);
   }
-  for (int k = f + 1; k < e; ++k) {
-    if (sig[k] == 0) continue;
-    st.slipped[k] += std::abs(sig[k]);
-    released += std::abs(sig[k] * (st.work[k] - st.work[k - 1]));
-  }
+  for (int k = f + 1; k < e; ++k)
+    if (sig[k] != 0) st.slipped[k] += std::abs(sig[k]);
   for (int k = f; k < e; ++k) {
     const Vec3 fk = st.tension[k] * st.dir[k];
     s.f[sc.n0[k]] += fk;

@@ -306,10 +306,13 @@ struct RunWriter::Impl {
   std::string path;
   Id file;
   Extendible time, phase, positions, tension, body_pos, body_q;  // /frames
+  Extendible seg_force;                                          // /frames/segment_force
   Extendible s_time, s_values;                                   // /sensors
   Extendible phases;
   Id phase_mem_type;
-  int n_node = 0, n_bar = 0, n_body = 0, n_sensor = 0;
+  int n_node = 0, n_bar = 0, n_body = 0, n_sensor = 0, n_seg = 0;
+  std::vector<int> seg_kind, seg_group;  // (n_seg) what each drawn segment is, and its index
+  std::vector<float> seg_buf;            // (n_seg) [N]
   // Reusable buffers, sized once.
   std::vector<float> tension_buf;   // (n_bar) [N]
   std::vector<double> quat_buf;     // (n_body * 4) w, x, y, z
@@ -317,7 +320,7 @@ struct RunWriter::Impl {
   std::vector<double> sensor_v;     // (kSensorBlock * n_sensor) [N]
   hsize_t sensor_rows = 0;          // buffered rows
 
-  Extendible* frame_sets[6] = {&positions, &tension, &body_pos, &body_q, &phase, &time};
+  Extendible* frame_sets[7] = {&positions, &tension, &seg_force, &body_pos, &body_q, &phase, &time};
 
   void require_open() const {
     if (!file.valid()) throw std::runtime_error(path + ": run file is already closed");
@@ -399,6 +402,40 @@ RunWriter::RunWriter(const std::string& path, const Model& m, const std::string&
     std::vector<std::string> cable_names;
     for (const CableInfo& c : m.cables) cable_names.push_back(c.name);
     write_strings(root, f, "/topology/cable_names", cable_names);
+    // Every drawn segment of every kind (the contact segments): 0 cable bar, 1 sliding
+    // cable segment, 2 ring side, 3 dissipator; group = the bar / segment / ring / device.
+    {
+      const ContactSet& cs = m.contact_set;
+      const int nbar = m.bars.size(), nsl = m.sliding.segments(), nring = 4 * m.rings.size();
+      w.n_seg = cs.segments();
+      std::vector<int> sn(2 * w.n_seg);
+      for (int e = 0; e < w.n_seg; ++e) {
+        sn[2 * e] = cs.seg0[e];
+        sn[2 * e + 1] = cs.seg1[e];
+        const int kind = e < nbar ? 0 : e < nbar + nsl ? 1 : e < nbar + nsl + nring ? 2 : 3;
+        const int g = kind == 0 ? e : kind == 1 ? e - nbar : kind == 2 ? (e - nbar - nsl) / 4 : e - nbar - nsl - nring;
+        w.seg_kind.push_back(kind);
+        w.seg_group.push_back(g);
+      }
+      write_array(root, f, "/topology/segments", {static_cast<hsize_t>(w.n_seg), 2}, H5T_STD_I32LE,
+                  H5T_NATIVE_INT, sn.data());
+      write_ints(root, f, "/topology/segment_kind", w.seg_kind);
+      write_ints(root, f, "/topology/segment_group", w.seg_group);
+      w.seg_buf.assign(w.n_seg, 0.0f);
+      // Posts, for rendering as cylinders: head and base nodes, outer diameter [m].
+      std::vector<int> pn;
+      std::vector<double> pd;
+      for (int q = 0; q < m.posts.size(); ++q) {
+        const int a = m.posts.first_att[q], n = m.posts.n_att[q];
+        pn.push_back(m.posts.att_node[a]);          // highest attachment: the head
+        pn.push_back(m.posts.att_node[a + n - 1]);  // lowest: the base
+        pd.push_back(m.posts.outer_diameter[q]);
+      }
+      write_array(root, f, "/topology/post_nodes", {static_cast<hsize_t>(m.posts.size()), 2}, H5T_STD_I32LE,
+                  H5T_NATIVE_INT, pn.empty() ? nullptr : pn.data());
+      write_doubles(root, f, "/topology/post_diameter", pd);
+      write_strings(root, f, "/topology/post_names", m.posts.name);
+    }
     write_ints(root, f, "/topology/anchor_nodes", m.anchors.node);
     std::vector<std::string> anchor_names(m.anchors.name);
     anchor_names.resize(m.anchors.node.size());
@@ -452,6 +489,9 @@ RunWriter::RunWriter(const std::string& path, const Model& m, const std::string&
                                  H5T_NATIVE_DOUBLE, {nbody, 3}, rows_for(nbody * 24), 1);
     w.body_q = make_extendible(root, f, "/frames/body_orientation", H5T_IEEE_F64LE,
                                H5T_NATIVE_DOUBLE, {nbody, 4}, rows_for(nbody * 32), 1);
+    const auto nsg = static_cast<hsize_t>(w.n_seg);
+    w.seg_force = make_extendible(root, f, "/frames/segment_force", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, {nsg},
+                                  rows_for(nsg * 4), 1);
     w.tension_buf.assign(nb, 0.0f);
     w.quat_buf.assign(4 * nbody, 0.0);
   }
@@ -505,6 +545,17 @@ void RunWriter::append_frame(const State& s) {
   w.write_sensor_block();
 
   for (int i = 0; i < w.n_bar; ++i) w.tension_buf[i] = static_cast<float>(s.tension[i]);
+  for (int e = 0; e < w.n_seg; ++e) {
+    const int g = w.seg_group[e];
+    double t = 0;
+    switch (w.seg_kind[e]) {
+      case 0: t = s.tension[g]; break;
+      case 1: t = s.slide.tension[g]; break;
+      case 2: t = s.ring.broken[g] ? 0.0 : s.ring.tension[g]; break;
+      default: t = s.dissipator.force[g]; break;
+    }
+    w.seg_buf[e] = static_cast<float>(t);
+  }
   for (int i = 0; i < w.n_body; ++i) {
     const Quat& q = s.bq[i];
     w.quat_buf[4 * i + 0] = q.w();
@@ -515,6 +566,7 @@ void RunWriter::append_frame(const State& s) {
   const int phase = s.phase;
   append_rows(w.positions, w.path, w.n_node ? s.x[0].data() : nullptr, 1);
   append_rows(w.tension, w.path, w.tension_buf.data(), 1);
+  append_rows(w.seg_force, w.path, w.seg_buf.data(), 1);
   append_rows(w.body_pos, w.path, w.n_body ? s.bx[0].data() : nullptr, 1);
   append_rows(w.body_q, w.path, w.quat_buf.data(), 1);
   append_rows(w.phase, w.path, &phase, 1);
@@ -637,8 +689,8 @@ struct RunReader::Impl {
   std::string path;
   Id file;
   bool swmr = false;
-  Id time, phase, positions, tension, body_pos, body_q, s_time, s_values, phases;
-  int n_frames = 0, n_node = 0, n_bar = 0, n_body = 0, n_sensor = 0, n_samples = 0;
+  Id time, phase, positions, tension, body_pos, body_q, s_time, s_values, phases, seg_force;
+  int n_frames = 0, n_node = 0, n_bar = 0, n_body = 0, n_sensor = 0, n_samples = 0, n_seg = 0;
 
   Id open(const std::string& name, bool required) {
     if (!path_exists(file.get(), name)) {
@@ -660,6 +712,8 @@ struct RunReader::Impl {
     };
     hsize_t nf = std::min({rows(time), rows(phase), rows(positions), rows(tension)});
     if (body_pos.valid()) nf = std::min(nf, rows(body_pos));
+    if (seg_force.valid()) nf = std::min(nf, rows(seg_force));
+    n_seg = dim(seg_force, 1);
     if (body_q.valid()) nf = std::min(nf, rows(body_q));
     n_frames = static_cast<int>(nf);
     n_node = dim(positions, 1);
@@ -796,6 +850,7 @@ RunReader::RunReader(const std::string& path) : p_(std::make_unique<Impl>()) {
   r.positions = r.open("/frames/positions", true);
   r.tension = r.open("/frames/bar_tension", true);
   r.body_pos = r.open("/frames/body_position", false);
+  r.seg_force = r.open("/frames/segment_force", false);
   r.body_q = r.open("/frames/body_orientation", false);
   r.s_time = r.open("/sensors/time", false);
   r.s_values = r.open("/sensors/values", false);
@@ -1025,6 +1080,50 @@ std::vector<int64_t> RunReader::dataset_shape(const std::string& dataset) const 
   Id d = r.open(dataset, true);
   auto e = extent(d.get());
   return std::vector<int64_t>(e.begin(), e.end());
+}
+
+}  // namespace nf
+
+namespace nf {
+
+int RunReader::n_segments() const { return p_->n_seg; }
+
+bool RunReader::has_dataset(const std::string& dataset) const { return path_exists(p_->file.get(), dataset); }
+
+std::vector<std::array<int, 2>> RunReader::segments() const {
+  if (!path_exists(p_->file.get(), "/topology/segments")) return bar_nodes();
+  auto flat = p_->read_all<int>("/topology/segments", H5T_NATIVE_INT);
+  std::vector<std::array<int, 2>> out(flat.size() / 2);
+  for (size_t i = 0; i < out.size(); ++i) out[i] = {flat[2 * i], flat[2 * i + 1]};
+  return out;
+}
+
+std::vector<int> RunReader::segment_kind() const {
+  if (!path_exists(p_->file.get(), "/topology/segment_kind")) return std::vector<int>(p_->n_bar, 0);
+  return p_->read_all<int>("/topology/segment_kind", H5T_NATIVE_INT);
+}
+
+void RunReader::segment_force(int k, std::vector<float>& out) const {
+  if (!p_->seg_force.valid()) {  // older files: the cable bars only
+    bar_tension(k, out);
+    return;
+  }
+  p_->check_frame(k);
+  out.resize(p_->n_seg);
+  p_->read_row(p_->seg_force, "/frames/segment_force", k, H5T_NATIVE_FLOAT, out.data());
+}
+
+std::vector<std::array<int, 2>> RunReader::post_nodes() const {
+  if (!path_exists(p_->file.get(), "/topology/post_nodes")) return {};
+  auto flat = p_->read_all<int>("/topology/post_nodes", H5T_NATIVE_INT);
+  std::vector<std::array<int, 2>> out(flat.size() / 2);
+  for (size_t i = 0; i < out.size(); ++i) out[i] = {flat[2 * i], flat[2 * i + 1]};
+  return out;
+}
+
+std::vector<double> RunReader::post_diameter() const {
+  if (!path_exists(p_->file.get(), "/topology/post_diameter")) return {};
+  return p_->read_all<double>("/topology/post_diameter", H5T_NATIVE_DOUBLE);
 }
 
 }  // namespace nf

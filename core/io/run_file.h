@@ -16,6 +16,10 @@
 //   /bodies/<i>            attrs name, kind ("sphere"|"polyhedron"), radius [m], mass [kg];
 //                          vertices (n_vert, 3) f64 [m] body frame; faces (sum of loop
 //                          lengths) i32 vertex indices; face_offsets (n_face + 1) i32
+//   /topology/segments (n_seg, 2) i32, segment_kind, segment_group (n_seg) i32: every drawn
+//                          segment (0 cable bar, 1 sliding segment, 2 ring side, 3 device)
+//   /topology/post_nodes (n_post, 2) i32 head and base nodes, post_diameter, post_names
+//   /frames/segment_force (n_f, n_seg) f32 [N]
 //   /frames/time (n_f) f64 [s]   /frames/phase (n_f) i32   /frames/positions (n_f, n_node, 3)
 //   f64 [m]   /frames/bar_tension (n_f, n_bar) f32 [N]   /frames/body_position (n_f, n_body, 3)
 //   f64 [m]   /frames/body_orientation (n_f, n_body, 4) f64 quaternion (w, x, y, z)
@@ -119,6 +123,16 @@ class RunReader {
   std::vector<std::string> node_names() const;
   std::vector<double> node_mass() const;                // [kg]
   std::vector<std::array<int, 2>> bar_nodes() const;
+  // Every drawn segment (cable bars, sliding cable segments, ring sides, dissipators), its
+  // kind (0, 1, 2, 3 in that order) and its force per frame [N] (a ring side carries the
+  // ring's wire tension); files without them give the cable bars.
+  int n_segments() const;
+  std::vector<std::array<int, 2>> segments() const;
+  std::vector<int> segment_kind() const;
+  void segment_force(int k, std::vector<float>& out) const;
+  // Posts: (head node, base node) and outer diameter [m].
+  std::vector<std::array<int, 2>> post_nodes() const;
+  std::vector<double> post_diameter() const;
   std::vector<double> bar_rest_length() const;          // [m]
   std::vector<int> bar_cable() const;
   std::vector<std::string> cable_names() const;
@@ -138,6 +152,7 @@ class RunReader {
   double attr_double(const std::string& name) const;  // root numeric attribute
   // Current extent of any dataset, e.g. {n_f, n_node, 3} for "/frames/positions".
   std::vector<int64_t> dataset_shape(const std::string& dataset) const;
+  bool has_dataset(const std::string& dataset) const;
 
  private:
   struct Impl;

@@ -39,11 +39,16 @@ std::string num(double x) {
 
 void write_xdmf(const std::string& xdmf_path, const std::string& h5_file_name,
                 const RunReader& r) {
-  const int nf = r.n_frames(), nn = r.n_nodes(), nb = r.n_bars();
+  // Every drawn segment (cables, sliding cables, ring sides, devices) when the file has
+  // them; older files only the cable bars.
+  const bool segs = r.has_dataset("/frames/segment_force");
+  const int nf = r.n_frames(), nn = r.n_nodes(), nb = segs ? r.n_segments() : r.n_bars();
+  const char* topo = segs ? "/topology/segments" : "/topology/bar_nodes";
+  const char* force = segs ? "/frames/segment_force" : "/frames/bar_tension";
   const std::string h5 = xml_escape(h5_file_name);
   // Declared shapes are the datasets' real extents (a killed run may hold one extra row).
   const std::string pos_dims = dims_text(r.dataset_shape("/frames/positions"));
-  const std::string ten_dims = dims_text(r.dataset_shape("/frames/bar_tension"));
+  const std::string ten_dims = dims_text(r.dataset_shape(force));
   const std::vector<double> times = r.frame_times();
 
   std::ostringstream o;
@@ -61,7 +66,7 @@ void write_xdmf(const std::string& xdmf_path, const std::string& h5_file_name,
         << nb << "\">\n"
         << "          <DataItem Dimensions=\"" << nb
         << " 2\" NumberType=\"Int\" Precision=\"4\" Format=\"HDF\">" << h5
-        << ":/topology/bar_nodes</DataItem>\n"
+        << ":" << topo << "</DataItem>\n"
         << "        </Topology>\n";
     } else {
       // No bars: show the nodes as points.
@@ -91,7 +96,7 @@ void write_xdmf(const std::string& xdmf_path, const std::string& h5_file_name,
         << "</DataItem>\n"
         << "            <DataItem Dimensions=\"" << ten_dims
         << "\" NumberType=\"Float\" Precision=\"4\" Format=\"HDF\">" << h5
-        << ":/frames/bar_tension</DataItem>\n"
+        << ":" << force << "</DataItem>\n"
         << "          </DataItem>\n"
         << "        </Attribute>\n";
     }

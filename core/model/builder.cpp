@@ -34,6 +34,41 @@ int ModelBuilder::node_ref(Table& t, std::string_view key, const std::string& na
   return i;
 }
 
+bool ModelBuilder::add_group(const std::string& name, const std::vector<int>& nodes) {
+  const std::string rev = name + ":rev";
+  if (name.empty() || groups_.count(name) || groups_.count(rev) || find_node(name) >= 0 || find_node(rev) >= 0)
+    return false;
+  groups_.emplace(name, nodes);
+  groups_.emplace(rev, std::vector<int>(nodes.rbegin(), nodes.rend()));
+  return true;
+}
+
+const std::vector<int>* ModelBuilder::find_group(const std::string& name) const {
+  const auto it = groups_.find(name);
+  return it == groups_.end() ? nullptr : &it->second;
+}
+
+std::vector<int> ModelBuilder::route_ref(Table& t, std::string_view key, const std::vector<std::string>& names) {
+  std::vector<int> out;
+  bool ok = true;
+  for (const std::string& n : names) {
+    // A node first (names are unique across nodes and groups), then a group.
+    if (const int i = find_node(n); i >= 0) {
+      out.push_back(i);
+    } else if (const std::vector<int>* g = find_group(n)) {
+      out.insert(out.end(), g->begin(), g->end());
+    } else {
+      t.error(key, "unknown point or group " + quoted(n) +
+                       " (define it in a [[point]] table, or use a generated node name or a group: "
+                       "ring nets define '<net>.top', '<net>.bottom', '<net>.left', '<net>.right', "
+                       "'<net>.row:J', and '<group>:rev' reverses one)");
+      ok = false;
+    }
+  }
+  if (!ok) return {};
+  return out;
+}
+
 bool ModelBuilder::claim_name(Table& t, std::string_view key, const std::string& kind,
                               const std::string& name) {
   origin_where_ = t.where(key);
@@ -83,6 +118,7 @@ void decide_effects(Model& m, uint32_t switched_off) {
       if (m.sliding.mu[k] > 0) e |= kSlidingFriction;
     }
   if (m.dissipators.size() > 0) e |= kBrakes;
+  if (m.clips.size() > 0) e |= kRupture;  // clips break at their break force
   if (m.posts.size() > 0) e |= kPosts;
   e |= ring_net::effects(m);  // ring nets: kPlasticity, and kRupture for finite ultimates
   m.effects = e & ~switched_off;

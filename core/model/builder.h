@@ -23,6 +23,18 @@ class ModelBuilder {
   // Looks a reference up; records an error at t.key ("unknown point ...") when absent.
   int node_ref(Table& t, std::string_view key, const std::string& name);
 
+  // Route groups: named ordered node lists a route entry may name instead of a node (ring
+  // nets register "<net>.top", "<net>.bottom", "<net>.left", "<net>.right", "<net>.row:J").
+  // add_group also registers the reversed list as "<name>:rev". Returns false (and adds
+  // nothing) when the name is already a group or a node.
+  bool add_group(const std::string& name, const std::vector<int>& nodes);
+  // The nodes of a group in order, or nullptr.
+  const std::vector<int>* find_group(const std::string& name) const;
+  // Expands a route (node names and group names, in order) into node indices. An unknown
+  // entry records an error at t.key (naming file and line, and the groups) and gives an
+  // empty result; so does an empty expansion.
+  std::vector<int> route_ref(Table& t, std::string_view key, const std::vector<std::string>& names);
+
   // Names must be unique within a kind: records an error at t.key on a clash.
   bool claim_name(Table& t, std::string_view key, const std::string& kind,
                   const std::string& name);
@@ -40,6 +52,7 @@ class ModelBuilder {
 
  private:
   std::unordered_map<std::string, std::string> names_;  // "kind/name" -> owner path
+  std::unordered_map<std::string, std::vector<int>> groups_;  // route groups (and ":rev")
 };
 
 // Builds the Model from a parsed scene. Throws SceneError listing every problem.

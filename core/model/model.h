@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "components/clip_data.h"
 #include "components/dissipator_data.h"
 #include "components/post_data.h"
 #include "components/ring_net_data.h"
@@ -193,6 +194,7 @@ struct Model {
   ContactSet contact_set;
   Ground ground;
   Dissipators dissipators;
+  Clips clips;
   Posts posts;
   RingNets rings;
   SlidingCables sliding;

@@ -83,6 +83,7 @@ struct State {
 
   // Component kinds' own state (see their data headers).
   DissipatorState dissipator;
+  ClipState clip;
   PostState post;
   RingNetState ring;
   SlidingCableState slide;

@@ -1,0 +1,25 @@
+#pragma once
+// Clips: tension-only stiff bars joining a net node to a cable node, which break (for good)
+// when their tension exceeds a break force. Data layout in clip_data.h, the model in clip.cpp.
+#include "components/registry.h"
+
+namespace nf::clip {
+
+// Tension [N] of a clip of stiffness k [N/m] and rest length l0 [m] at length len [m]
+// (tension only: 0 when slack).
+inline double tension(double k, double l0, double len) { return len > l0 ? k * (len - l0) : 0.0; }
+
+// Index of the clip named `name`, or -1 (cold: for measures and tests).
+int find(const Model& m, const std::string& name);
+// Clips broken so far.
+int broken_count(const State& s);
+
+void build(Table& root, ModelBuilder& b);  // [[clip]]
+int count(const Model& m);
+void init_state(const Model& m, State& s);
+void forces(const Model& m, State& s);
+void energy(const Model& m, const State& s, Ledger& e);
+void stiffness(const Model& m, const std::vector<double>& inv_mass, std::vector<double>& omega2);
+std::string stiffest_at(const Model& m, int node);
+
+}  // namespace nf::clip
