@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <iostream>
 
+#include "certify.h"
 #include "model/builder.h"
 #include "netfall/version.h"
 #include "procedures/runner.h"
@@ -97,6 +98,31 @@ int main(int argc, char** argv) {
   check->add_option("scene", scene, "scene file (TOML)")->required();
   check->add_option("--set", sets, "override a scene value: key.path=value (repeatable)");
 
+  std::string dir, view = "iso", size = "1280x720", test;
+  int every = 1;
+  bool movie = false;
+  double energy = 0;
+  CLI::App* render = app.add_subcommand("render", "render a run folder's frames offscreen");
+  render->add_option("dir", dir, "run folder")->required();
+  render->add_option("--view", view, "camera: front, side, top, iso")->check(CLI::IsMember({"front", "side", "top", "iso"}));
+  render->add_option("--every", every, "every N-th frame")->check(CLI::PositiveNumber);
+  render->add_option("--size", size, "image size WxH");
+  render->add_flag("--movie", movie, "also write movie.mp4 (ffmpeg)");
+
+  CLI::App* report = app.add_subcommand("report", "write dossier.html and dossier.pdf from a run folder");
+  report->add_option("dir", dir, "run folder")->required();
+  report->add_option("--test", test, "MEL or SEL (default: from the run)");
+
+  CLI::App* certify = app.add_subcommand("certify", "run a MEL or SEL protocol, render key frames, write the dossiers");
+  certify->add_option("scene", scene, "scene file (TOML) with a [test] table")->required();
+  certify->add_option("--test", test, "MEL or SEL")->required()->check(CLI::IsMember({"MEL", "SEL"}));
+  certify->add_option("--energy", energy, "launch energy [J] (default: the scene's)")->check(CLI::PositiveNumber);
+  certify->add_option("--out", out, "run folder (default: runs/<scene>_<test>)");
+  certify->add_option("--set", sets, "override a scene value: key.path=value (repeatable)");
+  certify->add_flag("--force", force, "overwrite an existing run folder");
+  certify->add_flag("--quiet", quiet, "no progress output");
+  certify->add_flag("--movie", movie, "also write movie.mp4");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -104,5 +130,8 @@ int main(int argc, char** argv) {
   }
   if (*check) return cmd_check(scene, sets);
   if (*run) return cmd_run(scene, out, sets, force, quiet, profile);
+  if (*render) return nf::app::cmd_render(dir, view, every, size, movie);
+  if (*report) return nf::app::cmd_report(dir, test);
+  if (*certify) return nf::app::cmd_certify(scene, test, energy, out, sets, force, quiet, movie);
   return 2;
 }

@@ -10,10 +10,10 @@
 // may not shorten below rest_min (a node reaching the next point): the point that drains
 // it is then held. The cable's material is massless; its weight is lumped on the route's
 // nodes. The forces are the gradient of the elastic energy at the redistributed lengths,
-// so frictionless sliding is conservative; friction work is the elastic energy the
-// redistribution releases at fixed node positions (to first order the material crossing
-// each point times the jump of -dE/dl there); a redistribution that would raise it is
-// scaled back towards sticking (the energy safeguard in solve()).
+// so frictionless sliding is conservative; friction work is the material crossing each
+// point times the jump of -dE/dl there. A redistribution that would raise the elastic
+// energy at fixed positions (an overshoot of the Newton iteration where segments go
+// slack) is scaled back towards sticking (the energy safeguard in solve()).
 #include "components/sliding_cable.h"
 
 #include <algorithm>
@@ -303,13 +303,28 @@ double solve(const Model& m, State& s, int c) {
   }
   st.newton_iterations += iters;
 
+  // Bounds. A point made to stick after the Newton solve (wrong slip direction) keeps its
+  // neighbours' sigma, which can drain a segment below its minimum, even below zero length
+  // (a negative rest length: a huge compression and a blow-up). The step is scaled back
+  // towards sigma = 0 (feasible: the lengths the step started with) until every segment
+  // keeps at least its minimum.
+  {
+    double a = 1;
+    for (int k = f; k < e; ++k) {
+      const double dl = rest_of(k) - st.rest[k];
+      if (dl < 0 && st.rest[k] + a * dl < sc.rest_min[k])
+        a = std::max(0.0, (st.rest[k] - sc.rest_min[k]) / -dl);
+    }
+    if (a < 1)
+      for (int k = f + 1; k < e; ++k) sig[k] *= a;
+  }
+
   // Energy safeguard. At fixed node positions moving material between segments can only
   // release elastic energy (a converged capstan solution does; E is convex in sigma). Where
   // slack segments make the semi-smooth Newton overshoot (a light border node chattering
   // between two stiff segments), the last iterate can raise the cable's energy instead:
   // energy from nowhere, and a run that blows up. Such a step is scaled back towards
-  // sigma = 0 (stick) until it releases energy, and the friction work booked is exactly the
-  // elastic energy the redistribution released (for mu = 0 a second-order amount).
+  // sigma = 0 (stick) until it releases energy.
   double e_old = 0, e_new = 0;
   for (int k = f; k < e; ++k) {
     e_old += seg_energy(ea, len[k], st.rest[k]);
@@ -327,8 +342,36 @@ double solve(const Model& m, State& s, int c) {
     }
   }
 
+  // Friction work of the step. The cable's own balance over the step: the work the nodes
+  // did on it, with the integrator's trapezoid 1/2 (F0 + F1) . dx (velocity Verlet's
+  // kinetic energy change), minus the change of its elastic energy from (x0, l0) to
+  // (x1, l1). The start of the step is rebuilt: x0 = x1 - dt v (the drift used the
+  // half-step velocity; exact for free nodes, to O(dt^2) for post attachments), l0 the
+  // lengths before this redistribution. Booking this (rather than sigma times the jump of
+  // -dE/dl at the committed tensions, whose error is O(k dx^2 (e - 1)) per step, an
+  // energy gain of a few % where a cable slides fast through light net nodes) makes the
+  // ledger close to the integrator's order. Only a step where material moved books
+  // anything: a sticking cable is elastic bars.
+  bool moved = false;
+  for (int k = f + 1; k < e; ++k) moved = moved || sig[k] != 0;
+  double released = 0;
+  if (moved) {
+    const double dt = m.dt;
+    double e0 = 0, e1 = 0, work = 0;
+    for (int k = f; k < e; ++k) {
+      const int a = sc.n0[k], b = sc.n1[k];
+      const Vec3 d0 = (s.x[b] - dt * s.v[b]) - (s.x[a] - dt * s.v[a]);
+      const double l0 = st.rest[k], l1 = rest_of(k), L0 = d0.norm();
+      const double t0 = L0 > l0 ? ea * (L0 - l0) / l0 : 0.0, t1 = tension(k, l1);
+      e0 += seg_energy(ea, L0, l0);
+      e1 += seg_energy(ea, len[k], l1);
+      // Forces on a (n0): t dir, on b: -t dir; the nodes do work on the cable against them.
+      const Vec3 f0 = L0 > 0 ? Vec3((t0 / L0) * d0) : Vec3(Vec3::Zero()), f1 = t1 * st.dir[k];
+      work += 0.5 * (f0 + f1).dot(dt * (s.v[b] - s.v[a]));
+    }
+    released = work - (e1 - e0);
+  }
   // Commit: new unstretched lengths and forces.
-  const double released = std::max(e_old - e_new, 0.0);
   for (int k = f; k < e; ++k) {
     st.rest[k] = rest_of(k);
     st.tension[k] = tension(k, st.rest[k]);

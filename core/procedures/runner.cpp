@@ -257,7 +257,7 @@ RunResult run(const Model& m, const RunOptions& opt) {
     const int64_t n_steps = static_cast<int64_t>(std::clamp(std::round(p.duration / dt), 1.0, 1e12));
     std::fill(sensor_max.begin(), sensor_max.end(), 0.0);
     const std::vector<Vec3> x_start = s.x;
-    double max_defl = 0, max_defl_phase = 0;
+    double max_defl = 0, max_defl_phase = 0, t_max_defl = t_start;
     double min_height = kInf;
     double residual = -1;  // [-] max out-of-balance force over the largest weight
     double ring_peak = 0;  // [N] largest ring tension seen at the frames of this phase
@@ -307,7 +307,8 @@ RunResult run(const Model& m, const RunOptions& opt) {
         if (out) out->append_sensors(s.t, sensor_val.data());
       }
       if (s.step % frame_every == 0) {
-        max_defl = std::max(max_defl, measures::max_deflection(s.x, x_pretest, dir_imp));
+        const double defl = measures::max_deflection(s.x, x_pretest, dir_imp);
+        if (defl > max_defl) max_defl = defl, t_max_defl = s.t;
         max_defl_phase = std::max(max_defl_phase, measures::max_deflection(s.x, x_start, dir_imp));
         if (p.type == PhaseType::kImpact) min_height = std::min(min_height, measures::barrier_height(m, s.x, dir_imp));
         for (double t : s.ring.tension) ring_peak = std::max(ring_peak, t);
@@ -367,6 +368,7 @@ RunResult run(const Model& m, const RunOptions& opt) {
     pj["steps"] = i;
     pj["wall_s"] = phase_wall;
     pj["max_deflection_m"] = max_defl;              // from the pre-test configuration
+    pj["max_deflection_t"] = t_max_defl;            // [s] when it occurred (a frame time)
     pj["phase_max_deflection_m"] = max_defl_phase;  // from this phase's start
     pj["residual_deflection_m"] = measures::max_deflection(s.x, x_pretest, dir_imp);
     const double h_res = measures::barrier_height(m, s.x, dir_imp);

@@ -964,4 +964,19 @@ Table SceneDoc::root(Diagnostics* diag) const { return Table(tbl_.get(), "", fil
 
 std::string quoted(std::string_view s) { return quote_text(s); }
 
+bool SceneDoc::erase(const std::string& path) {
+  if (!tbl_) return false;
+  toml::table* t = tbl_.get();
+  size_t start = 0;
+  for (;;) {
+    const size_t dot = path.find('.', start);
+    const std::string key = path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    if (dot == std::string::npos) return t->erase(key) > 0;
+    toml::node* n = t->get(key);
+    if (!n || !n->is_table()) return false;
+    t = n->as_table();
+    start = dot + 1;
+  }
+}
+
 }  // namespace nf

@@ -121,6 +121,8 @@ class SceneDoc {
   // Errors (bad syntax, path through a non-table, index out of range) are SceneErrors
   // whose messages start with "--set key=value:".
   void apply_override(const std::string& assignment);
+  // Removes a key given by a dotted path of tables ("test.speed"); false when absent.
+  bool erase(const std::string& path);
 
   Table root(Diagnostics* diag) const;
   const std::string& text() const { return text_; }

@@ -1,0 +1,142 @@
+#include "certify.h"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "io/json_file.h"
+#include "io/run_file.h"
+#include "model/builder.h"
+#include "procedures/runner.h"
+#include "progress.h"
+#include "reports/report.h"
+#include "scene/reader.h"
+#include "viz/render.h"
+
+namespace nf::app {
+
+namespace fs = std::filesystem;
+
+int cmd_render(const std::string& dir, const std::string& view, int every, const std::string& size, bool movie) {
+  try {
+    viz::RenderOptions o;
+    o.view = view;
+    o.every = every;
+    o.movie = movie;
+    viz::parse_size(size, o.width, o.height);
+    const viz::RenderResult r = viz::render_run(dir, o);
+    std::printf("%d frames in %s/frames/ (%.1f s)%s\n", r.frames_written, dir.c_str(), r.seconds,
+                movie ? (", movie " + dir + "/movie.mp4").c_str() : "");
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "netfall render: %s\n", e.what());
+    return 4;
+  }
+}
+
+int cmd_report(const std::string& dir, const std::string& test) {
+  try {
+    ReportOptions o;
+    o.test = test;
+    const ReportResult r = write_reports(dir, o);
+    std::printf("dossier: %s (HTML), %s (PDF, %d pages)\n", r.html.c_str(), r.pdf.c_str(), r.pages);
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "netfall report: %s\n", e.what());
+    return 4;
+  }
+}
+
+namespace {
+
+// Index of the frame nearest to time t [s].
+int frame_at(const std::vector<double>& times, double t) {
+  int best = 0;
+  for (int k = 0; k < static_cast<int>(times.size()); ++k)
+    if (std::abs(times[k] - t) < std::abs(times[best] - t)) best = k;
+  return best;
+}
+
+}  // namespace
+
+int cmd_certify(const std::string& scene, const std::string& test, double energy, std::string out,
+                const std::vector<std::string>& sets, bool force, bool quiet, bool movie) {
+  Model m;
+  try {
+    SceneDoc doc = SceneDoc::load(scene);
+    for (const std::string& s : sets) doc.apply_override(s);
+    Diagnostics diag;
+    if (!doc.root(&diag).has("test")) {
+      std::fprintf(stderr, "%s: certify needs a [test] table (boulder, target, direction, energy or speed)\n",
+                   scene.c_str());
+      return 1;
+    }
+    // The protocol replaces any phases the scene lists for plain runs.
+    doc.erase("phase");
+    doc.apply_override("test.protocol=\"" + test + "\"");
+    if (energy > 0) {
+      doc.erase("test.speed");
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "test.energy=%.17g", energy);
+      doc.apply_override(buf);
+    }
+    m = build_model(doc);
+  } catch (const SceneError& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return 1;
+  }
+  if (out.empty()) out = (fs::path("runs") / (fs::path(scene).stem().string() + "_" + test)).string();
+  RunResult r;
+  try {
+    prepare_run_folder(out, force);
+    TerminalProgress progress(quiet, m);
+    RunOptions opt;
+    opt.out_dir = out;
+    opt.progress = &progress;
+    r = run(m, opt);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "netfall certify: %s\n", e.what());
+    return 4;
+  }
+  if (r.unstable) std::fprintf(stderr, "netfall certify: %s (the dossier reports it)\n", r.message.c_str());
+  try {
+    // Key frames of every launch: first contact, maximum elongation, and the residual state
+    // (the end of the hold that follows).
+    const RunReader rr(out + "/run.h5");
+    const std::vector<double> times = rr.frame_times();
+    std::vector<int> keys;
+    const auto& phases = r.summary["phases"];
+    for (size_t k = 0; k < phases.size(); ++k) {
+      if (phases[k]["type"] != "impact") continue;
+      if (phases[k]["first_contact_s"].is_number()) keys.push_back(frame_at(times, phases[k]["first_contact_s"]));
+      keys.push_back(frame_at(times, phases[k]["max_deflection_t"]));
+      const auto& after = k + 1 < phases.size() ? phases[k + 1] : phases[k];
+      keys.push_back(frame_at(times, after["t_end"]));
+    }
+    if (keys.empty() && !times.empty()) keys.push_back(static_cast<int>(times.size()) - 1);
+    std::sort(keys.begin(), keys.end());
+    keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+    viz::RenderOptions vo;
+    vo.frames = keys;
+    const viz::RenderResult vr = viz::render_run(out, vo);
+    if (movie) {
+      viz::RenderOptions mo;
+      mo.out_subdir = "movie_frames";
+      mo.every = std::max(1, rr.n_frames() / 250);  // about 10 s of movie
+      mo.movie = true;
+      viz::render_run(out, mo);
+    }
+    ReportOptions ro;
+    ro.test = test;
+    ro.key_frames = vr.files;
+    const ReportResult rep = write_reports(out, ro);
+    std::printf("%s %s: run, %d key frames, dossier in %s/ (dossier.html, dossier.pdf, %d pages)%s\n", scene.c_str(),
+                test.c_str(), vr.frames_written, out.c_str(), rep.pages, movie ? ", movie.mp4" : "");
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "netfall certify: %s\n", e.what());
+    return 4;
+  }
+  return r.unstable ? 3 : 0;
+}
+
+}  // namespace nf::app

@@ -1,0 +1,530 @@
+// The dossier model from the run folder: summary.json, run.h5 (scene text, frames, sensor
+// series, phase table) and rendered frames. Every number of the dossier comes from here.
+#include "dossier.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <ctime>
+#include <filesystem>
+#include <regex>
+#include <stdexcept>
+
+#include "format.h"
+#include "histories.h"
+#include "io/json_file.h"
+#include "io/run_file.h"
+
+namespace nf::report {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+Opt jnum(const nlohmann::json& j, const char* key) {
+  if (!j.is_object()) return std::nullopt;
+  auto it = j.find(key);
+  if (it == j.end() || !it->is_number()) return std::nullopt;
+  const double v = it->get<double>();
+  return std::isfinite(v) ? Opt(v) : std::nullopt;
+}
+std::optional<bool> jbool(const nlohmann::json& j, const char* key) {
+  if (!j.is_object()) return std::nullopt;
+  auto it = j.find(key);
+  if (it == j.end() || !it->is_boolean()) return std::nullopt;
+  return it->get<bool>();
+}
+std::string jstr(const nlohmann::json& j, const char* key, const std::string& def = "") {
+  if (!j.is_object()) return def;
+  auto it = j.find(key);
+  return it != j.end() && it->is_string() ? it->get<std::string>() : def;
+}
+std::map<std::string, double> ledger(const nlohmann::json& e) {
+  std::map<std::string, double> out;
+  if (e.is_object())
+    for (auto it = e.begin(); it != e.end(); ++it)
+      if (it->is_number()) out[it.key()] = it->get<double>();
+  return out;
+}
+
+std::string file_time(const fs::path& p) {
+  std::error_code ec;
+  const auto ft = fs::last_write_time(p, ec);
+  if (ec) return "";
+  const auto sys = std::chrono::time_point_cast<std::chrono::system_clock::duration>(
+      ft - fs::file_time_type::clock::now() + std::chrono::system_clock::now());
+  const std::time_t tt = std::chrono::system_clock::to_time_t(sys);
+  char buf[64];
+  std::tm tm{};
+  gmtime_r(&tt, &tm);
+  std::strftime(buf, sizeof buf, "%Y-%m-%d %H:%M UTC", &tm);
+  return buf;
+}
+
+double polyhedron_volume(const BodyShapeRecord& b) {
+  if (b.kind == "sphere") return 4.0 / 3.0 * M_PI * b.radius * b.radius * b.radius;
+  double v = 0;
+  for (const auto& f : b.faces) {
+    if (f.size() < 3) continue;
+    const Vec3& a = b.vertices[f[0]];
+    for (size_t i = 1; i + 1 < f.size(); ++i) v += a.dot(b.vertices[f[i]].cross(b.vertices[f[i + 1]])) / 6.0;
+  }
+  return std::fabs(v);
+}
+
+FrameShape shape_at(const RunReader& r, int k) {
+  FrameShape f;
+  f.frame = k;
+  f.t = r.frame_time(k);
+  std::vector<Vec3> x;
+  r.positions(k, x);
+  f.x.reserve(x.size());
+  for (const Vec3& p : x) f.x.push_back({p.x(), p.y(), p.z()});
+  for (const Vec3& p : r.body_position(k)) f.body_x.push_back({p.x(), p.y(), p.z()});
+  for (const Quat& q : r.body_orientation(k)) f.body_q.push_back({q.w(), q.x(), q.y(), q.z()});
+  return f;
+}
+
+// Trailing digits of a file stem: frame_00123.png -> 123.
+int frame_number(const std::string& path) {
+  const std::string stem = fs::path(path).stem().string();
+  size_t e = stem.size(), b = e;
+  while (b > 0 && std::isdigit(static_cast<unsigned char>(stem[b - 1]))) --b;
+  if (b == e) return -1;
+  try {
+    return std::stoi(stem.substr(b, e - b));
+  } catch (...) {
+    return -1;
+  }
+}
+
+}  // namespace
+
+Dossier build_dossier(const std::string& run_dir, const ReportOptions& o) {
+  Dossier d;
+  d.etag = etag27();
+  d.run_dir = run_dir;
+  std::error_code ec;
+  if (!fs::is_directory(run_dir, ec)) throw std::runtime_error(run_dir + ": run folder not found");
+  const fs::path h5 = fs::path(run_dir) / "run.h5", sj = fs::path(run_dir) / "summary.json";
+  if (!fs::exists(h5, ec))
+    throw std::runtime_error(h5.string() + ": run file not found (a dossier needs the run's run.h5 and summary.json)");
+  if (!fs::exists(sj, ec))
+    throw std::runtime_error(sj.string() + ": summary not found (a dossier needs the run's run.h5 and summary.json)");
+  if (o.test != "" && o.test != "MEL" && o.test != "SEL")
+    throw std::runtime_error("unknown test '" + o.test + "' (expected MEL, SEL or empty)");
+
+  // summary.json
+  const nlohmann::json s = read_json(sj.string());
+  if (!s.is_object() || !s.contains("phases") || !s["phases"].is_array())
+    throw std::runtime_error(sj.string() + ": not a netfall run summary (no 'phases' list)");
+  for (const auto& p : s["phases"])
+    if (!p.is_object() || !p.contains("name") || !p.contains("type"))
+      throw std::runtime_error(sj.string() + ": not a netfall run summary (a phase without name or type)");
+
+  // run.h5: the reader names the file and what is wrong.
+  RunReader r(h5.string());
+  if (r.n_frames() == 0) throw std::runtime_error(h5.string() + ": the run file holds no frame");
+  for (const fs::path& p : {h5, sj}) {
+    const auto size = fs::file_size(p, ec);
+    d.inputs.push_back({p.filename().string(), ec ? "?" : std::to_string(size), file_time(p)});
+  }
+
+  {
+    const std::time_t now = std::time(nullptr);
+    std::tm tm{};
+    gmtime_r(&now, &tm);
+    char buf[64];
+    std::strftime(buf, sizeof buf, "%Y-%m-%d %H:%M UTC", &tm);
+    d.generated_at = buf;
+  }
+  d.scene_path = r.has_attr("scene_path") ? r.attr("scene_path") : jstr(s, "scene");
+  d.program_version = r.has_attr("program_version") ? r.attr("program_version") : jstr(s, "program_version");
+  d.source_revision = r.has_attr("source_revision") ? r.attr("source_revision") : jstr(s, "source_revision");
+  d.scene_text = r.has_attr("scene_text") ? r.attr("scene_text") : "";
+  d.frame_rate = r.has_attr("frame_rate") ? r.attr_double("frame_rate") : 0;
+  d.force_rate = r.has_attr("force_rate") ? r.attr_double("force_rate") : 0;
+  d.status = jstr(s, "status", "unknown");
+  d.message = jstr(s, "message");
+  d.wall_s = jnum(s, "wall_s").value_or(0);
+  d.simulated_s = jnum(s, "simulated_s").value_or(0);
+  d.time_factor = jnum(s, "time_factor").value_or(0);
+  d.dt = jnum(s, "dt").value_or(r.has_attr("dt") ? r.attr_double("dt") : 0);
+  d.dt_critical = jnum(s, "dt_critical");
+  d.steps = s.value("steps", int64_t{0});
+  if (s.contains("effects") && s["effects"].is_array())
+    for (const auto& e : s["effects"])
+      if (e.is_string()) d.effects.push_back(e.get<std::string>());
+  if (s.contains("warnings") && s["warnings"].is_array())
+    for (const auto& e : s["warnings"])
+      if (e.is_string()) d.warnings.push_back(e.get<std::string>());
+  d.energy = ledger(s.value("energy", nlohmann::json::object()));
+  d.balance_error_rel = jnum(s.value("energy", nlohmann::json::object()), "balance_error_rel");
+  d.model_counts = s.value("model", nlohmann::json::object());
+
+  std::vector<LaunchSpec> specs;
+  if (d.scene_text.empty())
+    d.kit.parse_error = "run.h5 holds no scene_text attribute";
+  else
+    read_scene(d.scene_text, d, specs);
+  if (d.scene_name.empty()) d.scene_name = fs::path(d.scene_path.empty() ? run_dir : d.scene_path).stem().string();
+
+  // Phases.
+  const nlohmann::json& sp = s["phases"];
+  for (const auto& p : sp) {
+    PhaseRow row;
+    row.name = jstr(p, "name");
+    row.type = jstr(p, "type");
+    row.t_start = jnum(p, "t_start").value_or(0);
+    row.t_end = jnum(p, "t_end").value_or(0);
+    row.steps = p.value("steps", int64_t{0});
+    row.energy = ledger(p.value("energy", nlohmann::json::object()));
+    row.balance_error_rel = jnum(p.value("energy", nlohmann::json::object()), "balance_error_rel");
+    row.max_deflection_m = jnum(p, "max_deflection_m");
+    row.residual_height_m = jnum(p, "residual_height_m");
+    row.residual_ratio = jnum(p, "residual_height_ratio");
+    row.boulder_stopped = jbool(p, "boulder_stopped");
+    d.phases.push_back(row);
+  }
+  const std::vector<PhaseRecord> table = r.phases();
+  if (table.size() != d.phases.size())
+    d.notes.push_back("run.h5 lists " + std::to_string(table.size()) + " phases and summary.json " +
+                      std::to_string(d.phases.size()) + ": the two files may not come from the same run.");
+
+  // The test.
+  int n_impacts = 0;
+  for (const PhaseRow& p : d.phases) n_impacts += p.type == "impact";
+  std::string preset;
+  if (d.kit.protocol.rfind("[test] preset, protocol MEL", 0) == 0) preset = "MEL";
+  if (d.kit.protocol.rfind("[test] preset, protocol SEL", 0) == 0) preset = "SEL";
+  if (!o.test.empty()) {
+    d.test = o.test;
+    d.test_source = "requested (--test " + o.test + ")";
+    if (!preset.empty() && preset != o.test)
+      d.notes.push_back("The scene text's [test] preset says " + preset + "; the run is reported as " + o.test +
+                        " (the protocol was set when the run was made or the dossier written): the checks follow " + o.test + ".");
+  } else if (!preset.empty()) {
+    d.test = preset;
+    d.test_source = "the scene's [test] preset";
+  } else {
+    d.test = "";
+    d.test_source = "no [test] preset: a custom protocol, every launch checked as an MEL launch would be";
+  }
+  if (d.test == "SEL" && n_impacts != 2)
+    d.notes.push_back("An SEL test has two launches; this run has " + std::to_string(n_impacts) + ".");
+  if (d.test == "MEL" && n_impacts != 1)
+    d.notes.push_back("An MEL test has one launch; this run has " + std::to_string(n_impacts) + ".");
+  d.test_label = d.test == "MEL"   ? "MEL (maximum energy level): one launch"
+                 : d.test == "SEL" ? "SEL (service energy level): two launches, the block removed in between, no maintenance"
+                                   : "custom protocol (" + std::to_string(n_impacts) + (n_impacts == 1 ? " launch)" : " launches)");
+
+  // Frames: phases, pre-test frame, histories.
+  int first_impact = -1;
+  for (size_t i = 0; i < d.phases.size(); ++i)
+    if (d.phases[i].type == "impact") {
+      first_impact = static_cast<int>(i);
+      break;
+    }
+  std::vector<int> fphase(r.n_frames());
+  for (int k = 0; k < r.n_frames(); ++k) fphase[k] = r.frame_phase(k);
+  const int ref = pretest_frame(fphase, first_impact);
+  d.hist = compute_histories(r, d.direction, ref);
+
+  // Sensors.
+  {
+    const std::vector<std::string> names = r.sensor_names();
+    const std::vector<double> st = r.sensor_times();
+    for (int i = 0; i < static_cast<int>(names.size()); ++i) {
+      SensorSeries ss;
+      ss.name = names[i];
+      ss.t = st;
+      ss.v = r.sensor_series(i);
+      ss.t.resize(std::min(ss.t.size(), ss.v.size()));
+      d.sensors.push_back(std::move(ss));
+    }
+  }
+
+  // Geometry.
+  Geometry& g = d.geo;
+  g.segments = r.segments();
+  g.segment_kind = r.segment_kind();
+  g.posts = r.post_nodes();
+  g.anchors = r.anchor_nodes();
+  g.node_names = r.node_names();
+  const std::vector<BodyShapeRecord> shapes = r.body_shapes();
+  for (const BodyShapeRecord& b : shapes) {
+    Geometry::Body gb;
+    gb.name = b.name;
+    gb.kind = b.kind;
+    gb.radius = b.radius;
+    for (const Vec3& v : b.vertices) gb.vertices.push_back({v.x(), v.y(), v.z()});
+    g.bodies.push_back(gb);
+  }
+  g.pretest = shape_at(r, ref);
+  {
+    std::map<std::string, int> idx;
+    for (size_t i = 0; i < g.node_names.size(); ++i) idx[g.node_names[i]] = static_cast<int>(i);
+    std::vector<std::array<int, 2>> dev_segs;
+    for (size_t e = 0; e < g.segments.size() && e < g.segment_kind.size(); ++e)
+      if (g.segment_kind[e] == 3) dev_segs.push_back(g.segments[e]);
+    for (size_t k = 0; k < d.kit.device_points.size(); ++k) {
+      const auto& [name, pts] = d.kit.device_points[k];
+      auto a = idx.find(pts[0]), b = idx.find(pts[1]);
+      if (a != idx.end() && b != idx.end()) g.devices.push_back({name, {a->second, b->second}});
+      else if (k < dev_segs.size()) g.devices.push_back({name, dev_segs[k]});
+    }
+  }
+  // Blocks: mass and shape as the run has them.
+  for (BlockInfo& b : d.blocks)
+    for (size_t i = 0; i < shapes.size(); ++i)
+      if (shapes[i].name == b.name) {
+        b.index = static_cast<int>(i);
+        b.mass = shapes[i].mass;
+        const double v = polyhedron_volume(shapes[i]);
+        if (v > 0) b.volume_m3 = v, b.density = b.mass / v;
+      }
+
+  // Launches: an impact phase, the phases with the block still in (the last one is the
+  // hold), and the first phase without it (the removal).
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  int launch_no = 0;
+  for (size_t i = 0; i < sp.size(); ++i) {
+    if (d.phases[i].type != "impact") continue;
+    Launch L;
+    L.number = ++launch_no;
+    L.impact = static_cast<int>(i);
+    L.hold = L.impact;
+    for (size_t j = i + 1; j < sp.size() && d.phases[j].type != "impact"; ++j) {
+      if (d.phases[j].boulder_stopped.has_value()) {
+        if (L.removal < 0) L.hold = static_cast<int>(j);
+      } else if (L.removal < 0) {
+        L.removal = static_cast<int>(j);
+      }
+    }
+    const nlohmann::json& pi = sp[L.impact];
+    const nlohmann::json& ph = sp[L.hold];
+    L.impact_name = d.phases[L.impact].name;
+    L.hold_name = d.phases[L.hold].name;
+    if (L.removal >= 0) L.removal_name = d.phases[L.removal].name;
+    L.t_start = d.phases[L.impact].t_start;
+    L.t_end = d.phases[L.impact].t_end;
+    L.t_hold_end = d.phases[L.hold].t_end;
+    const double dur = std::max(L.t_end - L.t_start, 1e-6);
+    L.window_t0 = std::max(0.0, L.t_start - 0.02 * dur);
+    L.window_t1 = std::min(std::max(L.t_hold_end, L.t_end), L.t_end + 0.5 * dur);
+    L.level = d.test;
+    if (d.test == "MEL") L.label = n_impacts == 1 ? "MEL launch" : "MEL launch " + std::to_string(L.number);
+    else if (d.test == "SEL") L.label = "SEL launch " + std::to_string(L.number);
+    else L.label = "Launch " + std::to_string(L.number);
+
+    // Conditions.
+    // A [test] preset launches the same way every time (the run may have more launches than
+    // the scene text says when the protocol was overridden, as netfall certify does).
+    if (static_cast<size_t>(L.number - 1) < specs.size()) L.spec = specs[L.number - 1];
+    else if (!specs.empty() && d.kit.protocol.rfind("[test]", 0) == 0) L.spec = specs.back();
+    for (const BlockInfo& b : d.blocks)
+      if (b.name == L.spec.boulder) L.block = b;
+    const double m = L.block.mass;
+    if (L.spec.speed) L.speed_scene = L.spec.speed, L.energy_scene_J = 0.5 * m * *L.spec.speed * *L.spec.speed;
+    else if (L.spec.energy_J && m > 0) L.energy_scene_J = L.spec.energy_J, L.speed_scene = std::sqrt(2 * *L.spec.energy_J / m);
+    L.impact_point = L.spec.has_target ? L.spec.target : L.spec.position;
+    // The energy the launch brought (ledger 'external'), less the potential energy of the
+    // block at launch (a waiting block is inactive: the ledger counts no potential energy
+    // for it; a block still in the scene had its own): the block's kinetic energy at launch.
+    const bool gravity_on = std::find(d.effects.begin(), d.effects.end(), "gravity") != d.effects.end();
+    {
+      const double ext1 = d.phases[L.impact].energy.count("external_J") ? d.phases[L.impact].energy.at("external_J") : nan;
+      const double ext0 = L.impact > 0 && d.phases[L.impact - 1].energy.count("external_J")
+                              ? d.phases[L.impact - 1].energy.at("external_J") : 0.0;
+      const bool active_before = L.impact > 0 && d.phases[L.impact - 1].boulder_stopped.has_value();
+      int kb = -1, kf = -1;
+      for (int k = 0; k < r.n_frames(); ++k) {
+        if (fphase[k] < L.impact) kb = k;
+        if (fphase[k] == L.impact) {
+          kf = k;
+          break;
+        }
+      }
+      if (std::isfinite(ext1) && L.block.index >= 0 && kf >= 0 && m > 0) {
+        const Vec3 gv = gravity_on ? Vec3(d.gravity[0], d.gravity[1], d.gravity[2]) : Vec3::Zero();
+        const Vec3 xf = r.body_position(kf)[L.block.index];
+        const double u_after = -m * gv.dot(xf);
+        const double u_before = active_before && kb >= 0 ? -m * gv.dot(r.body_position(kb)[L.block.index]) : 0.0;
+        const double ke = (ext1 - ext0) - (u_after - u_before);
+        if (ke > 0) L.energy_ledger_J = ke, L.speed_ledger = std::sqrt(2 * ke / m);
+      }
+    }
+    const Opt fc_abs = jnum(pi, "first_contact_s");
+    L.contact_at_launch = fc_abs && *fc_abs - L.t_start <= 3 * std::max(d.dt, 1e-9) + 1e-12;
+    const bool differ = L.energy_scene_J && L.energy_ledger_J &&
+                        std::fabs(*L.energy_ledger_J / std::max(*L.energy_scene_J, 1e-9) - 1) > 0.02;
+    if (differ && L.contact_at_launch) {
+      L.energy_J = *L.energy_scene_J;
+      L.speed = L.speed_scene.value_or(0);
+      L.energy_note = "The block touched the kit at the launch instant (first contact " +
+                      fmt::fixed((*fc_abs - L.t_start) * 1e3, 3) +
+                      " ms after the launch): the launch position overlaps the deformed barrier, so the energy the launch "
+                      "brought includes contact energy and cannot confirm the scene's value, which is used.";
+    } else if (differ) {
+      L.energy_note = "The scene text gives " + fmt::kJ(*L.energy_scene_J) + " but the run's energy ledger implies " +
+                      fmt::kJ(*L.energy_ledger_J) +
+                      " (the run was probably made with --set overrides, which run.h5 does not store): the ledger value is used.";
+      L.energy_J = *L.energy_ledger_J;
+      L.speed = *L.speed_ledger;
+    } else if (L.energy_scene_J) {
+      L.energy_J = *L.energy_scene_J;
+      L.speed = L.speed_scene.value_or(0);
+    } else if (L.energy_ledger_J) {
+      L.energy_J = *L.energy_ledger_J;
+      L.speed = *L.speed_ledger;
+      L.energy_note = "The scene text does not state this launch: its energy comes from the run's ledger.";
+    }
+    if (L.contact_at_launch && L.energy_note.empty())
+      L.energy_note = "The block touched the kit at the launch instant: the launch position overlaps the barrier.";
+    if (L.contact_at_launch)
+      d.notes.push_back(L.label + ": the block touched the kit at the launch instant (first contact " +
+                        fmt::fixed((*fc_abs - L.t_start) * 1e3, 3) +
+                        " ms after the launch); the launch gap is measured from the undeformed target, so the deformed "
+                        "barrier overlaps the block and the impact is not a clean launch.");
+
+    // Results.
+    if (const Opt fc = jnum(pi, "first_contact_s")) L.first_contact_s = fc;
+    L.braking_time_s = jnum(pi, "braking_time_s");
+    L.travel_m = jnum(pi, "boulder_travel_m");
+    L.max_deflection_m = std::max(jnum(pi, "max_deflection_m").value_or(0), jnum(ph, "max_deflection_m").value_or(0));
+    L.phase_max_deflection_m = jnum(pi, "phase_max_deflection_m").value_or(L.max_deflection_m);
+    L.residual_deflection_m = jnum(ph, "residual_deflection_m").value_or(0);
+    L.h_nominal_m = jnum(pi, "nominal_height_m");
+    L.h_residual_m = jnum(ph, "residual_height_m");
+    L.h_ratio = jnum(ph, "residual_height_ratio");
+    if (L.removal >= 0) {
+      L.h_removed_m = jnum(sp[L.removal], "residual_height_m");
+      L.h_removed_ratio = jnum(sp[L.removal], "residual_height_ratio");
+    }
+    L.h_min_m = jnum(pi, "min_height_m");
+    L.h_min_ratio = jnum(pi, "min_height_ratio");
+    if (L.h_ratio) L.category = height_category(d.etag, *L.h_ratio);
+    L.boulder_speed_end = jnum(ph, "boulder_speed_m_s");
+    L.stopped = jbool(ph, "boulder_stopped");
+    L.passed = jbool(ph, "boulder_passed");
+    // Sensor peaks over the launch (impact start to hold end), from the series.
+    for (const SensorSeries& ss : d.sensors) {
+      SensorPeak pk;
+      pk.name = ss.name;
+      double best = -1;
+      for (size_t k = 0; k < ss.t.size(); ++k)
+        if (ss.t[k] >= L.t_start && ss.t[k] <= L.t_hold_end && ss.v[k] > best) best = ss.v[k], pk.t_peak_s = ss.t[k];
+      if (best < 0) {
+        for (const nlohmann::json* p : {&pi, &ph})
+          if (p->contains("sensors") && (*p)["sensors"].contains(ss.name))
+            best = std::max(best, jnum((*p)["sensors"][ss.name], "max_tension_N").value_or(0));
+        pk.t_peak_s = nan;
+      }
+      pk.peak_N = std::max(best, 0.0);
+      L.sensors.push_back(pk);
+    }
+    if (ph.contains("device_details") && ph["device_details"].is_object())
+      for (auto it = ph["device_details"].begin(); it != ph["device_details"].end(); ++it) {
+        DeviceResult dv;
+        dv.name = it.key();
+        const auto& v = it.value();
+        dv.elongation_m = jnum(v, "elongation_m").value_or(0);
+        dv.peak_m = jnum(v, "peak_elongation_m").value_or(dv.elongation_m);
+        dv.dissipated_J = jnum(v, "dissipated_J").value_or(0);
+        dv.stroke_m = jnum(v, "stroke_m");
+        dv.stroke_used = jnum(v, "stroke_used");
+        dv.broken = jbool(v, "broken").value_or(false);
+        // Elongation during this launch: from the state before the impact.
+        double before = 0;
+        if (L.impact > 0 && sp[L.impact - 1].contains("device_details") && sp[L.impact - 1]["device_details"].contains(dv.name))
+          before = jnum(sp[L.impact - 1]["device_details"][dv.name], "elongation_m").value_or(0);
+        dv.phase_elongation_m = dv.elongation_m - before;
+        L.devices.push_back(dv);
+      }
+    // Keep the scene's order of devices (the summary sorts names).
+    std::stable_sort(L.devices.begin(), L.devices.end(), [&](const DeviceResult& a, const DeviceResult& b) {
+      auto pos = [&](const std::string& n) {
+        for (size_t k = 0; k < d.kit.device_points.size(); ++k)
+          if (d.kit.device_points[k].first == n) return k;
+        return d.kit.device_points.size();
+      };
+      return pos(a.name) < pos(b.name);
+    });
+    for (int pidx = L.impact; pidx <= L.hold; ++pidx) {
+      const nlohmann::json& p = sp[pidx];
+      if (!p.contains("posts") || !p["posts"].is_object()) continue;
+      for (auto it = p["posts"].begin(); it != p["posts"].end(); ++it) {
+        auto f = std::find_if(L.posts.begin(), L.posts.end(), [&](const PostResult& x) { return x.name == it.key(); });
+        if (f == L.posts.end()) {
+          L.posts.push_back({it.key(), 0, 0, 0, false});
+          f = L.posts.end() - 1;
+        }
+        f->max_compression_N = std::max(f->max_compression_N, jnum(it.value(), "max_compression_N").value_or(0));
+        f->P_cr_N = jnum(it.value(), "P_cr_N").value_or(f->P_cr_N);
+        f->utilisation = f->P_cr_N > 0 ? f->max_compression_N / f->P_cr_N : 0;
+        f->buckling = f->buckling || jbool(it.value(), "buckling").value_or(false);
+      }
+    }
+    for (int pidx = L.impact; pidx <= L.hold; ++pidx) {
+      const nlohmann::json& p = sp[pidx];
+      if (const Opt rp = jnum(p, "ring_peak_tension_N")) L.ring_peak_N = std::max(L.ring_peak_N.value_or(0), *rp);
+      if (const Opt ru = jnum(p, "ring_ultimate_N")) L.ring_ultimate_N = ru;
+      if (p.contains("rings_broken") && p["rings_broken"].is_number_integer()) L.rings_broken = p["rings_broken"].get<int>();
+      if (p.contains("clips_broken") && p["clips_broken"].is_number_integer()) L.clips_broken = p["clips_broken"].get<int>();
+    }
+    if (L.rings_broken) {
+      int before = 0;
+      if (L.impact > 0 && sp[L.impact - 1].contains("rings_broken") && sp[L.impact - 1]["rings_broken"].is_number_integer())
+        before = sp[L.impact - 1]["rings_broken"].get<int>();
+      L.rings_broken_launch = *L.rings_broken - before;
+    }
+
+    // Key frames.
+    int k_contact = -1, k_max = -1, k_res = -1;
+    double emax = -1;
+    for (int k = 0; k < r.n_frames(); ++k) {
+      const int p = fphase[k];
+      if (p == L.impact && k_contact < 0 && L.first_contact_s && d.hist.t[k] >= *L.first_contact_s - 1e-9) k_contact = k;
+      if (p >= L.impact && p <= L.hold && d.hist.elongation[k] > emax) emax = d.hist.elongation[k], k_max = k;
+      if (p == L.hold) k_res = k;
+    }
+    if (k_contact >= 0) L.key_frames.push_back({"first contact", k_contact, d.hist.t[k_contact], "", -1});
+    if (k_max >= 0) L.key_frames.push_back({"maximum elongation", k_max, d.hist.t[k_max], "", -1});
+    if (k_res >= 0) L.key_frames.push_back({"residual state", k_res, d.hist.t[k_res], "", -1});
+    for (const KeyFrame& kf : L.key_frames)
+      if (!g.frames.count(kf.frame)) g.frames[kf.frame] = shape_at(r, kf.frame);
+    d.launches.push_back(std::move(L));
+  }
+  if (specs.size() > d.launches.size() && d.status != "completed")
+    d.notes.push_back("The scene plans " + std::to_string(specs.size()) + " launches; the run stopped after " +
+                      std::to_string(d.launches.size()) + ".");
+
+  // Rendered frames (viz): the given PNGs, else DIR/frames/*.png.
+  std::vector<std::string> pngs = o.key_frames;
+  if (pngs.empty() && fs::is_directory(fs::path(run_dir) / "frames", ec)) {
+    for (const auto& e : fs::directory_iterator(fs::path(run_dir) / "frames", ec))
+      if (e.path().extension() == ".png") pngs.push_back(e.path().string());
+    std::sort(pngs.begin(), pngs.end());
+  }
+  for (const std::string& p : pngs)
+    if (!fs::is_regular_file(p, ec)) throw std::runtime_error(p + ": key frame image not found");
+  d.rendered = pngs;
+  if (!pngs.empty()) {
+    std::vector<std::pair<int, std::string>> numbered;
+    for (const std::string& p : pngs) numbered.push_back({frame_number(p), p});
+    for (Launch& L : d.launches)
+      for (KeyFrame& kf : L.key_frames) {
+        int best = -1;
+        for (const auto& [n, p] : numbered) {
+          if (n < 0) continue;
+          if (best < 0 || std::abs(n - kf.frame) < std::abs(best - kf.frame)) best = n, kf.image = p;
+        }
+        kf.image_frame = best;
+      }
+  }
+
+  evaluate_checks(d);
+  return d;
+}
+
+}  // namespace nf::report

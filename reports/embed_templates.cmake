@@ -1,0 +1,17 @@
+# cmake -DOUT=header -DDIR=templates/dossier -P embed_templates.cmake
+# Writes a header with each dossier template as a C++ raw string literal.
+set(_out "// Generated from templates/dossier by reports/embed_templates.cmake: do not edit.\n#pragma once\n\nnamespace nf::report::embedded {\n")
+foreach(pair "dossier_html:dossier.html.mustache" "dossier_css:dossier.css" "etag27_json:etag27.json")
+  string(REPLACE ":" ";" pl ${pair})
+  list(GET pl 0 var)
+  list(GET pl 1 file)
+  file(READ ${DIR}/${file} txt)
+  string(FIND "${txt}" ")NFTPL\"" bad)
+  if(NOT bad EQUAL -1)
+    message(FATAL_ERROR "${file} contains the raw string delimiter )NFTPL\"")
+  endif()
+  string(APPEND _out "inline constexpr const char* ${var} = R\"NFTPL(${txt})NFTPL\";\n")
+endforeach()
+string(APPEND _out "}  // namespace nf::report::embedded\n")
+file(WRITE ${OUT}.tmp "${_out}")
+file(RENAME ${OUT}.tmp ${OUT})

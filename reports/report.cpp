@@ -1,0 +1,95 @@
+// write_reports: the run folder -> Dossier -> Document -> dossier.html and dossier.pdf,
+// written to temporary files and renamed into place only when both are complete.
+#include "report.h"
+
+#include <unistd.h>
+
+#include <QApplication>
+#include <QByteArray>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+#include <sys/stat.h>
+
+#include "document.h"
+#include "dossier.h"
+#include "writers.h"
+
+namespace nf {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// Qt Charts draws through QGraphicsScene, which needs a QApplication: create an offscreen
+// one when the program has none (it lives until the program exits).
+void ensure_qt() {
+  if (QCoreApplication* app = QCoreApplication::instance()) {
+    if (!qobject_cast<QApplication*>(app))
+      throw std::runtime_error("the dossier's charts need a QApplication, and the program made a " +
+                               std::string(app->metaObject()->className()));
+    return;
+  }
+  qputenv("QT_QPA_PLATFORM", "offscreen");
+  if (qEnvironmentVariableIsEmpty("XDG_RUNTIME_DIR")) {
+    const std::string dir = (fs::temp_directory_path() / ("runtime-" + std::to_string(getuid()))).string();
+    ::mkdir(dir.c_str(), 0700);
+    qputenv("XDG_RUNTIME_DIR", QByteArray::fromStdString(dir));
+  }
+  static int argc = 1;
+  static char arg0[] = "netfall";
+  static char* argv[] = {arg0, nullptr};
+  new QApplication(argc, argv);
+}
+
+void write_file(const fs::path& p, const std::string& text) {
+  std::ofstream out(p, std::ios::binary | std::ios::trunc);
+  if (!out) throw std::runtime_error(p.string() + ": cannot create the file");
+  out.write(text.data(), static_cast<std::streamsize>(text.size()));
+  out.flush();
+  if (!out) throw std::runtime_error(p.string() + ": cannot write the file");
+}
+
+}  // namespace
+
+ReportResult write_reports(const std::string& run_dir, const ReportOptions& o) {
+  // Everything is read and checked before anything is written.
+  report::Dossier d;
+  try {
+    d = report::build_dossier(run_dir, o);
+  } catch (const std::runtime_error&) {
+    throw;
+  } catch (const std::exception& e) {  // e.g. a summary.json field of an unexpected type
+    throw std::runtime_error(run_dir + ": cannot read the run folder (" + e.what() + ")");
+  }
+  ensure_qt();
+  const report::Document doc = report::make_document(d);
+
+  const fs::path dir(run_dir);
+  const fs::path html = dir / "dossier.html", pdf = dir / "dossier.pdf";
+  const std::string tag = ".tmp-" + std::to_string(getpid());
+  const fs::path html_tmp = dir / (".dossier.html" + tag), pdf_tmp = dir / (".dossier.pdf" + tag);
+  auto cleanup = [&] {
+    std::error_code ec;
+    fs::remove(html_tmp, ec);
+    fs::remove(pdf_tmp, ec);
+  };
+  ReportResult res;
+  try {
+    write_file(html_tmp, report::render_html(doc));
+    res.pages = report::write_pdf(doc, pdf_tmp.string());
+    std::error_code ec;
+    if (fs::file_size(pdf_tmp, ec) == 0 || ec) throw std::runtime_error(pdf.string() + ": the PDF writer produced nothing");
+    fs::rename(html_tmp, html);
+    fs::rename(pdf_tmp, pdf);
+  } catch (...) {
+    cleanup();
+    throw;
+  }
+  res.html = html.string();
+  res.pdf = pdf.string();
+  return res;
+}
+
+}  // namespace nf

@@ -1,0 +1,600 @@
+// Dossier writers (reports/): a small barrier (posts, ring net, upper and lower cables, brakes,
+// an SEL preset) and the cable_net template are run in-process once (cached under the build
+// folder, keyed by this binary's time stamp), then each test writes the dossiers into its own
+// copy of a run folder and checks them: headless Chromium renders the HTML (non-blank
+// screenshot, no console message, every image loaded, A4 print), every image is an embedded
+// data: URI that decodes, the PDF has the pages write_reports counted and its text holds
+// the checks table, and a missing or corrupt run.h5 / summary.json fails with a clear
+// message and writes nothing.
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <QByteArray>
+#include <QImage>
+#include <QSet>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <string>
+
+#include "dossier.h"
+#include "etag27.h"
+#include "histories.h"
+#include "io/run_file.h"
+#include "model/builder.h"
+#include "procedures/runner.h"
+#include "report.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// A small barrier with every component a check needs; the block is launched twice (SEL).
+const char* kMiniScene = R"TOML([meta]
+name = "mini_barrier"
+description = "two posts, upper and lower cables, a 3 m x 2 m cable net, four brakes"
+
+[solver]
+dt = 2e-5
+
+[output]
+frame_rate = 200
+force_rate = 2000
+
+[[post]]
+name = "PA"
+base = [0.0, 0.0, 0.0]
+direction = [0.0, 0.0, 1.0]
+length = 1.9
+outer_diameter = 0.089
+wall = 0.008
+base_condition = "hinged"
+
+[[post]]
+name = "PB"
+base = [4.0, 0.0, 0.0]
+direction = [0.0, 0.0, 1.0]
+length = 1.9
+outer_diameter = 0.089
+wall = 0.008
+base_condition = "hinged"
+
+[[point]]
+name = "GA"
+position = [0.0, -3.0, 0.0]
+[[point]]
+name = "GAd"
+position = [0.0, -2.4, 0.45]
+mass = 3.0
+[[point]]
+name = "GB"
+position = [4.0, -3.0, 0.0]
+[[point]]
+name = "GBd"
+position = [4.0, -2.4, 0.45]
+mass = 3.0
+[[point]]
+name = "TL"
+position = [-2.0, 0.0, 0.0]
+[[point]]
+name = "TLd"
+position = [-1.5, 0.0, 0.475]
+mass = 3.0
+[[point]]
+name = "TR"
+position = [6.0, 0.0, 0.0]
+[[point]]
+name = "TRd"
+position = [5.5, 0.0, 0.475]
+mass = 3.0
+[[point]]
+name = "BL"
+position = [-0.5, 0.0, 0.35]
+[[point]]
+name = "BR"
+position = [4.5, 0.0, 0.35]
+
+[[anchor]]
+point = "GA"
+[[anchor]]
+point = "GB"
+[[anchor]]
+point = "TL"
+[[anchor]]
+point = "TR"
+[[anchor]]
+point = "BL"
+[[anchor]]
+point = "BR"
+[[anchor]]
+point = "PA.base"
+[[anchor]]
+point = "PB.base"
+
+[[ring_net]]
+name = "net"
+type = "R275"
+rows = 8
+rings_per_row = 9
+origin = [0.25, 0.0, 0.35]
+u = [1.0, 0.0, 0.0]
+v = [0.0, 0.0, 1.0]
+
+[[cable]]
+name = "upper"
+points = ["TLd", "PA.head", "net.top", "PB.head", "TRd"]
+diameter = 0.016
+pretension = 5000.0
+
+[[cable]]
+name = "lower"
+points = ["BL", "net.bottom", "BR"]
+diameter = 0.016
+pretension = 5000.0
+
+[[cable]]
+name = "guyA"
+points = ["PA.head", "GAd"]
+diameter = 0.016
+pretension = 5000.0
+
+[[cable]]
+name = "guyB"
+points = ["PB.head", "GBd"]
+diameter = 0.016
+pretension = 5000.0
+
+[[dissipator]]
+name = "brake_guyA"
+points = ["GAd", "GA"]
+k1 = 2.5e5
+fy = 15e3
+k2 = 7e3
+stroke = 1.0
+
+[[dissipator]]
+name = "brake_guyB"
+points = ["GBd", "GB"]
+k1 = 2.5e5
+fy = 15e3
+k2 = 7e3
+stroke = 1.0
+
+[[dissipator]]
+name = "brake_TL"
+points = ["TLd", "TL"]
+k1 = 2.5e5
+fy = 15e3
+k2 = 7e3
+stroke = 1.0
+
+[[dissipator]]
+name = "brake_TR"
+points = ["TRd", "TR"]
+k1 = 2.5e5
+fy = 15e3
+k2 = 7e3
+stroke = 1.0
+
+[[boulder]]
+name = "block"
+shape = "etag"
+edge = 0.3
+mass = 60.0
+position = [2.0, -6.0, 1.3]
+
+[[sensor]]
+name = "guy_A"
+cable = "guyA"
+segment = 0
+[[sensor]]
+name = "upper_left"
+anchor = "TL"
+[[sensor]]
+name = "upper_right"
+anchor = "TR"
+
+[measures]
+upper = ["upper"]
+lower = ["lower"]
+span = ["PA.head", "PB.head"]
+
+[test]
+protocol = "SEL"
+boulder = "block"
+target = [2.0, 0.0, 1.1]
+direction = [0.0, 1.0, 0.0]
+speed = 20.0
+gap = 0.6
+equilibrium_time = 0.4
+impact_time = 0.2
+hold_time = 0.4
+removal_time = 0.2
+kinetic_damping = false
+damping = 8.0
+)TOML";
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+void spit(const fs::path& p, const std::string& s) {
+  std::ofstream out(p, std::ios::binary | std::ios::trunc);
+  out << s;
+}
+
+// Output of a shell command (stdout and stderr), and its exit status.
+int shell(const std::string& cmd, std::string* out = nullptr) {
+  const fs::path log = fs::temp_directory_path() / ("nf_report_test_" + std::to_string(getpid()) + ".log");
+  const int rc = std::system((cmd + " > '" + log.string() + "' 2>&1").c_str());
+  if (out) *out = slurp(log);
+  fs::remove(log);
+  return rc;
+}
+
+bool have(const char* tool) { return shell(std::string("command -v ") + tool) == 0; }
+
+struct Runs {
+  fs::path mini, net;
+};
+
+void run_scene(const fs::path& scene, const std::vector<std::string>& sets, const fs::path& out) {
+  const nf::Model m = nf::load_model(scene.string(), sets);
+  nf::prepare_run_folder(out.string(), true);
+  nf::RunOptions o;
+  o.out_dir = out.string();
+  const nf::RunResult r = nf::run(m, o);
+  ASSERT_TRUE(r.completed) << scene << ": " << r.message;
+}
+
+// The two run folders, made once for every test process of this binary (flock: ctest -j).
+const Runs& runs() {
+  static Runs r = [] {
+    Runs x;
+    const fs::path base = NETFALL_REPORT_TEST_DATA;
+    fs::create_directories(base);
+    x.mini = base / "mini_barrier";
+    x.net = base / "cable_net";
+    const int fd = ::open((base / "lock").c_str(), O_CREAT | O_RDWR, 0644);
+    ::flock(fd, LOCK_EX);
+    std::error_code ec;
+    const auto exe_time = fs::last_write_time("/proc/self/exe", ec).time_since_epoch().count();
+    const std::string stamp = std::to_string(exe_time) + "\n" + kMiniScene;
+    if (slurp(base / "stamp") != stamp || !fs::exists(x.mini / "run.h5") || !fs::exists(x.net / "run.h5")) {
+      fs::remove(base / "stamp");
+      spit(base / "mini_barrier.toml", kMiniScene);
+      run_scene(base / "mini_barrier.toml", {}, x.mini);
+      run_scene(fs::path(NETFALL_SOURCE_DIR) / "templates/scenes/cable_net.toml",
+                {"phase.2.duration=0.3", "output.frame_rate=250"}, x.net);
+      spit(base / "stamp", stamp);
+    }
+    ::flock(fd, LOCK_UN);
+    ::close(fd);
+    return x;
+  }();
+  return r;
+}
+
+// A private copy of a run folder (the dossiers are written into it).
+class Folder {
+ public:
+  explicit Folder(const fs::path& from, bool h5 = true, bool summary = true) {
+    char tmpl[] = "/tmp/nf_report_XXXXXX";
+    dir_ = ::mkdtemp(tmpl);
+    if (h5) fs::copy_file(from / "run.h5", dir_ / "run.h5");
+    if (summary) fs::copy_file(from / "summary.json", dir_ / "summary.json");
+  }
+  ~Folder() {
+    if (!std::getenv("NETFALL_KEEP_TEST_FILES")) fs::remove_all(dir_);
+  }
+  const fs::path& path() const { return dir_; }
+  std::vector<std::string> files() const {
+    std::vector<std::string> v;
+    for (const auto& e : fs::recursive_directory_iterator(dir_)) v.push_back(e.path().filename().string());
+    std::sort(v.begin(), v.end());
+    return v;
+  }
+
+ private:
+  fs::path dir_;
+};
+
+// The src of every <img> (std::regex overflows its stack on megabyte-long data URIs).
+std::vector<std::string> img_sources(const std::string& html) {
+  std::vector<std::string> out;
+  for (size_t p = html.find("<img"); p != std::string::npos; p = html.find("<img", p + 4)) {
+    const size_t end = html.find('>', p);
+    const size_t s = html.find("src=\"", p);
+    if (s == std::string::npos || s > end) continue;
+    const size_t e = html.find('"', s + 5);
+    out.push_back(html.substr(s + 5, e - s - 5));
+  }
+  return out;
+}
+
+std::string chromium_flags(const fs::path& profile) {
+  return "chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run "
+         "--disable-background-networking --disable-component-update --disable-sync --hide-scrollbars "
+         "--user-data-dir='" + profile.string() + "'";
+}
+
+}  // namespace
+
+TEST(Etag27, EnergyClassesAndCategories) {
+  const nf::report::Etag27& e = nf::report::etag27();
+  using nf::report::energy_class;
+  EXPECT_FALSE(energy_class(e, 99.9, "MEL"));
+  EXPECT_EQ(energy_class(e, 100, "MEL")->name, "0");
+  EXPECT_EQ(energy_class(e, 250, "MEL")->name, "1");
+  EXPECT_EQ(energy_class(e, 4500, "MEL")->name, "7");
+  EXPECT_EQ(energy_class(e, 4500.1, "MEL")->name, "8");
+  EXPECT_FALSE(energy_class(e, 84, "SEL"));
+  EXPECT_EQ(energy_class(e, 85, "SEL")->name, "1");
+  EXPECT_EQ(energy_class(e, 1600, "SEL")->name, "8");
+  EXPECT_EQ(nf::report::height_category(e, 0.50), "A");
+  EXPECT_EQ(nf::report::height_category(e, 0.49), "B");
+  EXPECT_EQ(nf::report::height_category(e, 0.31), "B");
+  EXPECT_EQ(nf::report::height_category(e, 0.30), "C");
+  EXPECT_EQ(nf::report::energy_class_text(e, 13.3, "MEL"), "below class 0 (MEL < 100 kJ)");
+}
+
+TEST(Dossier, ModelFollowsTheRun) {
+  const Runs& r = runs();
+  const nf::report::Dossier d = nf::report::build_dossier(r.mini.string(), {});
+  EXPECT_EQ(d.test, "SEL");
+  ASSERT_EQ(d.launches.size(), 2u);
+  const auto& L1 = d.launches[0];
+  EXPECT_EQ(L1.label, "SEL launch 1");
+  EXPECT_NEAR(L1.speed, 20.0, 1e-9);
+  ASSERT_TRUE(L1.energy_ledger_J);
+  EXPECT_NEAR(*L1.energy_ledger_J, 0.5 * 60 * 20 * 20, 0.005 * 12000);  // the ledger confirms the scene
+  EXPECT_EQ(L1.devices.size(), 4u);
+  EXPECT_EQ(L1.posts.size(), 2u);
+  ASSERT_EQ(L1.key_frames.size(), 3u);
+  // The time history reproduces the solver's maximum deflection (both at the frames).
+  double emax = 0;
+  for (size_t k = 0; k < d.hist.t.size(); ++k)
+    if (d.hist.phase[k] >= L1.impact && d.hist.phase[k] <= L1.hold) emax = std::max(emax, d.hist.elongation[k]);
+  EXPECT_NEAR(emax, L1.max_deflection_m, 1e-9);
+  auto find = [&](const std::string& name, const std::string& launch) -> const nf::report::Check* {
+    for (const auto& c : d.checks)
+      if (c.name.rfind(name, 0) == 0 && c.launch == launch) return &c;
+    return nullptr;
+  };
+  for (const char* n : {"Block stopped", "Residual height category", "SEL h_R", "No rupture of connecting components",
+                        "Brakes within stroke", "Post buckling margin", "Ring tension against ultimate"})
+    EXPECT_TRUE(find(n, "SEL launch 1")) << n;
+  EXPECT_EQ(find("Post buckling margin", "SEL launch 1")->status, nf::report::Status::kPass);
+  EXPECT_EQ(find("Energy balance", "run")->status, nf::report::Status::kPass);
+  EXPECT_FALSE(find("SEL h_R", "SEL launch 2"));  // launch 1 only
+
+  // A scene without heights, posts, brakes or rings: those checks are N.A., with a reason.
+  const nf::report::Dossier n = nf::report::build_dossier(r.net.string(), {});
+  EXPECT_EQ(n.test, "");
+  ASSERT_EQ(n.launches.size(), 1u);
+  for (const auto& c : n.checks) {
+    if (c.name == "Residual height category" || c.name == "Post buckling margin" || c.name == "Brakes within stroke" ||
+        c.name == "Ring tension against ultimate" || c.name == "No rupture of connecting components") {
+      EXPECT_EQ(c.status, nf::report::Status::kNA) << c.name;
+      EXPECT_FALSE(c.note.empty()) << c.name;
+    }
+  }
+}
+
+TEST(Reports, PdfPagesAndChecksTable) {
+  if (!have("pdftoppm") || !have("pdftotext")) GTEST_SKIP() << "poppler-utils not installed";
+  Folder f(runs().mini);
+  const nf::ReportResult res = nf::write_reports(f.path().string(), {});
+  ASSERT_TRUE(fs::exists(res.pdf));
+  EXPECT_GE(res.pages, 12);
+  const fs::path png = f.path() / "pages";
+  fs::create_directories(png);
+  ASSERT_EQ(shell("pdftoppm -png -r 20 '" + res.pdf + "' '" + (png / "p").string() + "'"), 0);
+  int n = 0;
+  for (const auto& e : fs::directory_iterator(png)) n += e.path().extension() == ".png";
+  EXPECT_EQ(n, res.pages);
+  std::string text;
+  ASSERT_EQ(shell("pdftotext -layout '" + res.pdf + "' -", &text), 0);
+  for (const char* s : {"SIMULATION DOSSIER", "NOT A CERTIFICATE", "Contents", "Kit description", "Test conditions",
+                        "Results per launch", "Checks", "Key frames", "Assumptions and limitations", "Run completed",
+                        "Energy balance", "Impact speed", "Block stopped", "Residual height category",
+                        "No rupture of connecting", "Brakes within stroke", "Post buckling margin",
+                        "Ring tension against", "PASS", "FAIL", "SEL launch 1", "SEL launch 2", "Page 1 of ",
+                        "time t [s]", "elongation [m]", "force [kN]"})
+    EXPECT_NE(text.find(s), std::string::npos) << s;
+  // The table of contents names the page of the checks section, which starts that page.
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(text, m, std::regex(R"(5\s+Checks[ .]*\s(\d+)\n)"))) << text.substr(0, 3000);
+  const int checks_page = std::stoi(m[1].str());
+  std::string page_text;
+  ASSERT_EQ(shell("pdftotext -f " + std::to_string(checks_page) + " -l " + std::to_string(checks_page) + " '" + res.pdf + "' -",
+                  &page_text), 0);
+  EXPECT_NE(page_text.find("Each check with its value"), std::string::npos) << page_text.substr(0, 400);
+  EXPECT_NE(page_text.find("Block stopped"), std::string::npos);
+}
+
+TEST(Reports, HtmlIsSelfContainedAndItsImagesDecode) {
+  Folder f(runs().net);
+  const nf::ReportResult res = nf::write_reports(f.path().string(), {});
+  const std::string html = slurp(res.html);
+  EXPECT_NE(html.find("NOT A CERTIFICATE"), std::string::npos);
+  EXPECT_NE(html.find("N.A."), std::string::npos);
+  EXPECT_NE(html.find("@page"), std::string::npos);
+  for (const char* bad : {"http://", "https://", "<script", "<link rel=\"stylesheet", "src=\"file:", "url("})
+    EXPECT_EQ(html.find(bad), std::string::npos) << bad;
+  const std::vector<std::string> src = img_sources(html);
+  EXPECT_GE(src.size(), 6u);  // kit, elongation x2, tension, ledger, kinetic, key frames
+  for (const std::string& s : src) {
+    const std::string prefix = "data:image/png;base64,";
+    ASSERT_EQ(s.rfind(prefix, 0), 0u) << s.substr(0, 60);
+    QImage img;
+    ASSERT_TRUE(img.loadFromData(QByteArray::fromBase64(QByteArray::fromStdString(s.substr(prefix.size()))), "PNG"));
+    EXPECT_GT(img.width(), 100);
+  }
+  // Nothing else left in the folder: no temporary file.
+  EXPECT_EQ(f.files(), (std::vector<std::string>{"dossier.html", "dossier.pdf", "run.h5", "summary.json"}));
+}
+
+TEST(Reports, ChromiumRendersTheHtml) {
+  if (!have("chromium")) GTEST_SKIP() << "chromium not installed";
+  Folder f(runs().mini);
+  const nf::ReportResult res = nf::write_reports(f.path().string(), {});
+  const fs::path shot = f.path() / "shot.png", log_dir = f.path() / "profile";
+  std::string log;
+  const int rc = shell("timeout 120 " + chromium_flags(log_dir) + " --window-size=1280,2400 --enable-logging=stderr --v=0 "
+                       "--screenshot='" + shot.string() + "' 'file://" + res.html + "'", &log);
+  ASSERT_EQ(rc, 0) << log;
+  // No console message at all (the page has no script; a failed load would log one).
+  for (const char* bad : {"CONSOLE", "Failed to load resource", "net::ERR_", "Uncaught"})
+    EXPECT_EQ(log.find(bad), std::string::npos) << bad << "\n" << log;
+  QImage img(QString::fromStdString(shot.string()));
+  ASSERT_FALSE(img.isNull());
+  EXPECT_EQ(img.width(), 1280);
+  const QRgb bg = img.pixel(2, 2);
+  long other = 0;
+  QSet<QRgb> colours;
+  for (int y = 0; y < img.height(); y += 3)
+    for (int x = 0; x < img.width(); x += 3) {
+      const QRgb c = img.pixel(x, y);
+      other += c != bg;
+      if (colours.size() < 1000) colours.insert(c);
+    }
+  const double share = double(other) / ((img.height() / 3) * (img.width() / 3));
+  EXPECT_GT(share, 0.3) << "screenshot looks blank";
+  EXPECT_GT(colours.size(), 50) << "screenshot looks blank";
+
+  // Every image loaded: a copy of the page reports its images into the DOM once loaded.
+  std::string html = slurp(res.html);
+  const std::string probe =
+      "<script>window.addEventListener('load', function () {"
+      " var bad = 0, n = document.images.length;"
+      " for (var i = 0; i < n; ++i) { var im = document.images[i]; if (!(im.complete && im.naturalWidth > 0)) ++bad; }"
+      " document.documentElement.setAttribute('data-images', bad ? 'broken ' + bad : 'ok ' + n); });</script>";
+  html.replace(html.rfind("</body>"), 7, probe + "</body>");
+  const fs::path probe_html = f.path() / "probe.html";
+  spit(probe_html, html);
+  std::string dom;
+  ASSERT_EQ(shell("timeout 120 " + chromium_flags(f.path() / "profile2") +
+                      " --virtual-time-budget=10000 --dump-dom 'file://" + probe_html.string() + "'", &dom), 0) << dom;
+  const size_t n_img = img_sources(html).size();
+  EXPECT_NE(dom.find("data-images=\"ok " + std::to_string(n_img) + "\""), std::string::npos)
+      << "expected all " << n_img << " images loaded; " << dom.substr(0, 300);
+}
+
+TEST(Reports, HtmlPrintsOnA4) {
+  if (!have("chromium") || !have("pdfinfo")) GTEST_SKIP() << "chromium or pdfinfo not installed";
+  Folder f(runs().net);
+  const nf::ReportResult res = nf::write_reports(f.path().string(), {});
+  const fs::path out = f.path() / "printed.pdf";
+  std::string log;
+  ASSERT_EQ(shell("timeout 120 " + chromium_flags(f.path() / "profile") + " --no-pdf-header-footer --print-to-pdf='" +
+                      out.string() + "' 'file://" + res.html + "'", &log), 0) << log;
+  std::string info;
+  ASSERT_EQ(shell("pdfinfo '" + out.string() + "'", &info), 0);
+  EXPECT_NE(info.find("(A4)"), std::string::npos) << info;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(info, m, std::regex(R"(Pages:\s+(\d+))")));
+  EXPECT_GE(std::stoi(m[1].str()), 8);  // one page per section at least
+}
+
+TEST(Reports, RenderedKeyFramesAreEmbedded) {
+  Folder f(runs().mini);
+  // Frames as the viz layer names them, at the key frames of the first launch.
+  const nf::report::Dossier d = nf::report::build_dossier(f.path().string(), {});
+  fs::create_directories(f.path() / "frames");
+  int made = 0;
+  for (const auto& kf : d.launches[0].key_frames) {
+    QImage img(320, 180, QImage::Format_RGB32);
+    img.fill(QColor(40 + 60 * made, 90, 140));
+    char name[64];
+    std::snprintf(name, sizeof name, "frame_%05d.png", kf.frame);
+    ASSERT_TRUE(img.save(QString::fromStdString((f.path() / "frames" / name).string())));
+    ++made;
+  }
+  const nf::ReportResult res = nf::write_reports(f.path().string(), {});
+  const std::string html = slurp(res.html);
+  char first[64];
+  std::snprintf(first, sizeof first, "frame_%05d.png", d.launches[0].key_frames[0].frame);
+  EXPECT_NE(html.find(first), std::string::npos);
+  EXPECT_EQ(html.find("No rendered frames"), std::string::npos);
+  // Without frames the section says none were rendered.
+  Folder g(runs().mini);
+  const std::string plain = slurp(nf::write_reports(g.path().string(), {}).html);
+  EXPECT_NE(plain.find("No rendered frames: none were rendered"), std::string::npos);
+  EXPECT_GE(img_sources(html).size(), img_sources(plain).size() + 3);
+  // Explicit paths that do not exist are an error, and nothing is written.
+  Folder h(runs().mini);
+  nf::ReportOptions o;
+  o.key_frames = {(h.path() / "frames" / "frame_00001.png").string()};
+  EXPECT_THROW(nf::write_reports(h.path().string(), o), std::runtime_error);
+  EXPECT_EQ(h.files(), (std::vector<std::string>{"run.h5", "summary.json"}));
+}
+
+namespace {
+
+// write_reports must throw a runtime_error whose message holds every needle, and leave the
+// folder as it was.
+void expect_failure(const Folder& f, const std::vector<std::string>& needles, const nf::ReportOptions& o = {}) {
+  const std::vector<std::string> before = f.files();
+  try {
+    nf::write_reports(f.path().string(), o);
+    ADD_FAILURE() << "write_reports did not fail";
+  } catch (const std::runtime_error& e) {
+    for (const std::string& n : needles) EXPECT_NE(std::string(e.what()).find(n), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(f.files(), before);
+}
+
+}  // namespace
+
+TEST(Reports, MissingRunFileFailsClearlyAndWritesNothing) {
+  Folder f(runs().mini, /*h5=*/false);
+  expect_failure(f, {"run.h5", "not found"});
+  Folder g(runs().mini, true, /*summary=*/false);
+  expect_failure(g, {"summary.json", "not found"});
+  expect_failure(Folder(runs().mini), {"unknown test 'XYZ'"}, nf::ReportOptions{"XYZ", {}});
+}
+
+TEST(Reports, CorruptRunFileFailsClearlyAndWritesNothing) {
+  Folder f(runs().mini, false);
+  spit(f.path() / "run.h5", "this is not an HDF5 file\n");
+  expect_failure(f, {"run.h5", "not an HDF5 file"});
+  // A truncated copy of a real run file.
+  Folder g(runs().mini, false);
+  const std::string real = slurp(runs().mini / "run.h5");
+  spit(g.path() / "run.h5", real.substr(0, real.size() / 3));
+  expect_failure(g, {"run.h5"});
+}
+
+TEST(Reports, CorruptSummaryFailsClearlyAndWritesNothing) {
+  Folder f(runs().mini, true, false);
+  spit(f.path() / "summary.json", "{ \"phases\": [ {\"name\": ");
+  expect_failure(f, {"summary.json"});
+  Folder g(runs().mini, true, false);
+  spit(g.path() / "summary.json", "{\"wall_s\": 1}");
+  expect_failure(g, {"summary.json", "not a netfall run summary"});
+}
+
+TEST(Reports, RewritesInPlace) {
+  Folder f(runs().net);
+  spit(f.path() / "dossier.html", "old");
+  spit(f.path() / "dossier.pdf", "old");
+  const nf::ReportResult res = nf::write_reports(f.path().string(), nf::ReportOptions{"MEL", {}});
+  EXPECT_GT(fs::file_size(res.html), 10000u);
+  EXPECT_GT(fs::file_size(res.pdf), 10000u);
+  EXPECT_NE(slurp(res.html).find("MEL (maximum energy level)"), std::string::npos);
+  EXPECT_EQ(f.files(), (std::vector<std::string>{"dossier.html", "dossier.pdf", "run.h5", "summary.json"}));
+  // A later failure leaves the previous dossiers untouched.
+  fs::remove(f.path() / "run.h5");
+  const std::string before = slurp(res.html);
+  EXPECT_THROW(nf::write_reports(f.path().string(), {}), std::runtime_error);
+  EXPECT_EQ(slurp(res.html), before);
+}

@@ -1,0 +1,71 @@
+#pragma once
+// Camera presets and automatic framing, in plain geometry (no VTK): the barrier's own axes
+// come from its first-frame nodes; a preset picks a view direction in those axes; the fit
+// streams every point the frames will show into a box in camera axes, then places one
+// camera that keeps all of it inside the picture for the whole movie.
+#include <string>
+#include <vector>
+
+#include "model/types.h"
+
+namespace nf::viz {
+
+// The barrier's axes, from the first frame: centre [m], unit normal (pointing to where the
+// boulder comes from), unit "along" (longest in-plane extent) and the screen-up of a front
+// view (world +z projected into the plane, or the remaining in-plane axis for a flat net).
+struct BarrierAxes {
+  Vec3 centre = Vec3::Zero();
+  Vec3 normal = Vec3::UnitY();
+  Vec3 along = Vec3::UnitX();
+  Vec3 up = Vec3::UnitZ();
+  double size = 1;  // [m] diagonal of the nodes' bounding box (>= a small floor)
+};
+
+// nodes: first-frame node positions [m]; boulder_start: first-frame boulder centres [m].
+BarrierAxes barrier_axes(const std::vector<Vec3>& nodes, const std::vector<Vec3>& boulder_start);
+
+// A view direction: unit vector from the scene to the camera, the camera's up, and the
+// projection. Presets: front (along the normal), side (along the barrier), top (from +z),
+// iso (front, raised and turned).
+struct ViewDirection {
+  Vec3 to_camera = Vec3::UnitY();
+  Vec3 up = Vec3::UnitZ();
+  bool parallel = false;
+};
+// Throws std::runtime_error naming the presets for an unknown name.
+ViewDirection view_direction(const BarrierAxes& axes, const std::string& name);
+const std::vector<std::string>& view_names();
+
+struct CameraPose {
+  Vec3 position = Vec3::Zero(), focal = Vec3::Zero(), up = Vec3::UnitZ();
+  bool parallel = false;
+  double view_angle = 25;      // [deg] vertical, perspective
+  double parallel_scale = 1;   // [m] half the view height, parallel
+  double window_center[2] = {0, 0};  // off-axis shift (vtkCamera::SetWindowCenter)
+  double view_height = 1;      // [m] height of the picture at the focal point
+};
+
+// Screen area the scene may use, in normalised device coordinates ([-1, 1] both ways):
+// room is left for the title (top) and the colour legend (right).
+struct ScreenArea {
+  double x0 = -0.92, x1 = 0.70, y0 = -0.88, y1 = 0.74;
+};
+
+class CameraFit {
+ public:
+  CameraFit(const BarrierAxes& axes, const ViewDirection& view);
+  // A point [m] (with a radius [m]: a sphere) to keep in view.
+  void add(const Vec3& p, double radius = 0);
+  bool empty() const { return empty_; }
+  // The camera for a width x height picture. With nothing added, frames the axes' centre.
+  CameraPose solve(int width, int height, const ScreenArea& area = {}) const;
+
+ private:
+  Vec3 origin_, right_, up_, back_;  // camera axes; back_ points to the camera
+  bool parallel_;
+  double size_;
+  bool empty_ = true;
+  double lo_[3], hi_[3];  // box in camera axes (right, up, back) [m]
+};
+
+}  // namespace nf::viz

@@ -1,0 +1,106 @@
+#pragma once
+// The VTK scene of a run: built once from the run file's topology, then updated in place
+// for each frame (point coordinates, force scalars, body and post placements, the time
+// stamp); no actor is created after construction.
+//
+//   segments kind 0/1 (cable bars, sliding segments)  tubes, coloured by force
+//   segments kind 3 (dissipators)                      thicker tubes, same colours
+//   segments kind 2 (ring sides)                       closed polylines per ring, thin lines
+//   posts                                              cylinders head-base, their diameter
+//   anchors                                            small dark spheres
+//   bodies                                             sphere or polyhedron mesh, placed
+//   text                                               scene name, t and phase, legend [kN]
+#include <array>
+#include <string>
+#include <vector>
+
+#include <vtkNew.h>
+#include <vtkSmartPointer.h>
+
+#include "io/run_file.h"
+
+class vtkActor;
+class vtkFloatArray;
+class vtkLookupTable;
+class vtkPoints;
+class vtkPolyData;
+class vtkRenderer;
+class vtkScalarBarActor;
+class vtkTextActor;
+class vtkTubeFilter;
+
+namespace nf::viz {
+
+// The smallest of 1, 2, 2.5, 5 x 10^k (times 4 legend steps) at or above v > 0.
+double nice_ceil(double v);
+// Decimals the legend labels of 0 .. max in four steps need.
+int legend_decimals(double max);
+// Perceptual colour scale (viridis) over [0, max].
+vtkSmartPointer<vtkLookupTable> force_lookup_table(double max);
+
+// Left edge of the colour legend, as a fraction of the picture width (its right edge is at
+// 0.985): wide enough for its title at the picture's font size. The scene keeps left of it.
+double legend_left(int width, int height);
+
+struct SceneLook {
+  double tension_max_kN = 1;  // top of the colour scale [kN]
+  double view_height = 1;     // [m] height of the picture at the focal point (for sizes)
+  int width = 1280, height = 720;  // [px]
+  std::string title;          // scene name
+  std::string view;           // preset name, shown in the corner
+};
+
+class RunScene {
+ public:
+  RunScene(const RunReader& run, vtkRenderer* renderer, const SceneLook& look);
+  ~RunScene();
+  RunScene(const RunScene&) = delete;
+  RunScene& operator=(const RunScene&) = delete;
+
+  // Reads frame k from the run file and updates the scene in place.
+  void update(int k);
+
+ private:
+  struct Post {
+    int head, base;
+    double diameter;
+    vtkSmartPointer<vtkActor> actor;
+  };
+  struct Body {
+    vtkSmartPointer<vtkActor> actor;
+  };
+
+  void build_segments(vtkRenderer* ren, double radius, double px);
+  void build_posts(vtkRenderer* ren);
+  void build_anchors(vtkRenderer* ren, double radius);
+  void build_bodies(vtkRenderer* ren);
+  void build_text(vtkRenderer* ren, const SceneLook& look);
+
+  const RunReader& run_;
+  int n_frames_ = 0;
+  std::vector<std::string> phase_names_;
+
+  // Per-frame buffers, sized once.
+  std::vector<Vec3> x_;      // (n_node) [m]
+  std::vector<float> force_;  // (n_seg) [N]
+
+  vtkNew<vtkPoints> points_;  // every node, shared by the segment polydata
+  vtkSmartPointer<vtkLookupTable> lut_;
+  // Cells of each drawn group: the segment whose force colours the cell.
+  std::vector<int> cable_seg_, device_seg_, ring_seg_;
+  vtkNew<vtkPolyData> cables_, devices_, rings_;
+  vtkNew<vtkFloatArray> cable_force_, device_force_, ring_force_;  // [kN]
+
+  std::vector<int> anchor_nodes_;
+  vtkNew<vtkPoints> anchor_points_;
+  vtkNew<vtkPolyData> anchors_;
+
+  std::vector<Post> posts_;
+  std::vector<Body> bodies_;
+
+  vtkNew<vtkTextActor> title_, stamp_, corner_;
+  vtkNew<vtkScalarBarActor> legend_;
+  std::string corner_view_;
+};
+
+}  // namespace nf::viz
