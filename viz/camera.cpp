@@ -37,18 +37,24 @@ double extent(const std::vector<Vec3>& nodes, const Vec3& d) {
 
 }  // namespace
 
-BarrierAxes barrier_axes(const std::vector<Vec3>& nodes, const std::vector<Vec3>& boulder_start) {
+BarrierAxes barrier_axes(const std::vector<Vec3>& all_nodes, const std::vector<Vec3>& boulder_start,
+                         const std::vector<int>& net) {
   BarrierAxes a;
-  if (nodes.empty()) {
+  // The plane from the net's nodes, the centre and size from all of them.
+  std::vector<Vec3> nodes;
+  for (int i : net)
+    if (i >= 0 && i < static_cast<int>(all_nodes.size())) nodes.push_back(all_nodes[static_cast<size_t>(i)]);
+  if (nodes.size() < 3) nodes = all_nodes;
+  if (all_nodes.empty()) {
     if (!boulder_start.empty()) a.centre = boulder_start[0];
     return a;
   }
-  Vec3 lo = nodes[0], hi = nodes[0], c = Vec3::Zero();
-  for (const Vec3& p : nodes) {
+  Vec3 lo = all_nodes[0], hi = all_nodes[0], c = Vec3::Zero();
+  for (const Vec3& p : all_nodes) {
     lo = lo.cwiseMin(p);
     hi = hi.cwiseMax(p);
-    c += p;
   }
+  for (const Vec3& p : nodes) c += p;
   c /= static_cast<double>(nodes.size());
   a.centre = 0.5 * (lo + hi);
   a.size = std::max((hi - lo).norm(), 0.1);
@@ -162,6 +168,31 @@ ViewDirection view_direction(const BarrierAxes& a, const std::string& name) {
   return v;
 }
 
+BoulderPresence::BoulderPresence(const std::vector<Vec3>& nodes0, const std::vector<Vec3>& bodies0)
+    : start_(bodies0), near_(bodies0.size(), 0) {
+  if (nodes0.empty()) {
+    near_.assign(bodies0.size(), 1);
+    return;
+  }
+  Vec3 lo = nodes0[0], hi = nodes0[0];
+  for (const Vec3& p : nodes0) {
+    if (!p.allFinite()) continue;
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const double size = std::max((hi - lo).norm(), 0.1);
+  for (size_t i = 0; i < bodies0.size(); ++i) {
+    const Vec3& b = bodies0[i];
+    const Vec3 out = (lo - b).cwiseMax(b - hi).cwiseMax(Vec3::Zero());
+    near_[i] = b.allFinite() && out.norm() <= 0.5 * size;
+  }
+}
+
+bool BoulderPresence::in_scene(size_t body, const Vec3& p) const {
+  if (body >= start_.size()) return true;
+  return p.allFinite() && (near_[body] || (p - start_[body]).norm() > 1e-9);
+}
+
 CameraFit::CameraFit(const BarrierAxes& axes, const ViewDirection& view)
     : origin_(axes.centre), parallel_(view.parallel), size_(axes.size) {
   back_ = view.to_camera.normalized();
@@ -251,6 +282,11 @@ CameraPose CameraFit::solve(int width, int height, const ScreenArea& area) const
   // the perspective does not change).
   pose.window_center[0] = -(0.5 * (area.x0 + area.x1) - content_x);
   pose.window_center[1] = -(0.5 * (area.y0 + area.y1) - content_y);
+  // Clip at the framed box with room to spare (a fixed range: bounds of an unstable run's
+  // last frames must not disturb it).
+  const double margin = 0.5 * size_ + 0.25 * depth;
+  pose.clip[1] = zc - lo[2] + margin;
+  pose.clip[0] = std::max(zc - hi[2] - margin, 1e-3 * pose.clip[1]);
   pose.focal = origin_ + cx * right_ + cy * up_ + cz * back_;
   pose.position = origin_ + cx * right_ + cy * up_ + zc * back_;
   pose.up = up_;

@@ -21,8 +21,11 @@ struct BarrierAxes {
   double size = 1;  // [m] diagonal of the nodes' bounding box (>= a small floor)
 };
 
-// nodes: first-frame node positions [m]; boulder_start: first-frame boulder centres [m].
-BarrierAxes barrier_axes(const std::vector<Vec3>& nodes, const std::vector<Vec3>& boulder_start);
+// nodes: first-frame node positions [m]; boulder_start: first-frame boulder centres [m];
+// net: the nodes that span the barrier's plane (the ring nets' nodes, say: far anchors
+// would tilt a fit through every node); fewer than three: every node.
+BarrierAxes barrier_axes(const std::vector<Vec3>& nodes, const std::vector<Vec3>& boulder_start,
+                         const std::vector<int>& net = {});
 
 // A view direction: unit vector from the scene to the camera, the camera's up, and the
 // projection. Presets: front (along the normal), side (along the barrier), top (from +z),
@@ -43,12 +46,27 @@ struct CameraPose {
   double parallel_scale = 1;   // [m] half the view height, parallel
   double window_center[2] = {0, 0};  // off-axis shift (vtkCamera::SetWindowCenter)
   double view_height = 1;      // [m] height of the picture at the focal point
+  double clip[2] = {0.01, 100};  // [m] near and far clipping distances from the camera
 };
 
 // Screen area the scene may use, in normalised device coordinates ([-1, 1] both ways):
 // room is left for the title (top) and the colour legend (right).
 struct ScreenArea {
   double x0 = -0.92, x1 = 0.70, y0 = -0.88, y1 = 0.74;
+};
+
+// Whether a boulder is in the scene: once it has left where it started, or from the start
+// when it waits near the barrier (within half the barrier's size of the first-frame nodes'
+// box). A boulder parked far away ("out of the scene until the impact launches it") is
+// neither drawn nor framed.
+class BoulderPresence {
+ public:
+  BoulderPresence(const std::vector<Vec3>& nodes0, const std::vector<Vec3>& bodies0);
+  bool in_scene(size_t body, const Vec3& position) const;
+
+ private:
+  std::vector<Vec3> start_;
+  std::vector<char> near_;
 };
 
 class CameraFit {

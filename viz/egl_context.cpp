@@ -222,7 +222,7 @@ void read_frame(vtkGenericOpenGLRenderWindow* w, std::vector<unsigned char>& rgb
   const size_t n = 4 * static_cast<size_t>(size[0]) * static_cast<size_t>(size[1]);
   if (rgba.size() != n) rgba.resize(n);
   vtkOpenGLFramebufferObject* fb = w->GetDisplayFramebuffer();
-  if (!fb) throw std::runtime_error("render: nothing rendered yet (no display framebuffer)");
+  if (!fb) throw std::runtime_error("nothing rendered yet (no display framebuffer)");
   w->MakeCurrent();
   while (glGetError() != GL_NO_ERROR) {
   }
@@ -237,7 +237,7 @@ void read_frame(vtkGenericOpenGLRenderWindow* w, std::vector<unsigned char>& rgb
   st->PopReadFramebufferBinding();
   if (err != GL_NO_ERROR) {
     char buf[64];
-    std::snprintf(buf, sizeof buf, "render: reading the frame failed (GL error 0x%04x)", err);
+    std::snprintf(buf, sizeof buf, "reading the frame failed (GL error 0x%04x)", err);
     throw std::runtime_error(buf);
   }
 }

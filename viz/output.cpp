@@ -165,9 +165,9 @@ void PngWriterThread::run() {
       png->Write();
       std::error_code ec;
       if (png->GetErrorCode() != 0 || !fs::exists(tmp, ec) || fs::file_size(tmp, ec) == 0)
-        throw std::runtime_error("render: cannot write " + tmp.string() + " (disk full or not writable?)");
+        throw std::runtime_error("cannot write " + tmp.string() + " (disk full or not writable?)");
       fs::rename(tmp, final_path, ec);
-      if (ec) throw std::runtime_error("render: cannot rename " + tmp.string() + ": " + ec.message());
+      if (ec) throw std::runtime_error("cannot rename " + tmp.string() + ": " + ec.message());
     } catch (...) {
       std::lock_guard<std::mutex> lock(mu_);
       if (!error_) error_ = std::current_exception();

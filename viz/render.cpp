@@ -30,19 +30,19 @@ namespace {
 std::unique_ptr<RunReader> open_run(const std::string& dir) {
   std::error_code ec;
   if (!fs::is_directory(dir, ec))
-    throw std::runtime_error("render: run folder " + dir + " not found");
+    throw std::runtime_error("run folder " + dir + " not found");
   const std::string path = (fs::path(dir) / "run.h5").string();
   if (!fs::exists(path, ec))
-    throw std::runtime_error("render: " + dir + " holds no run.h5 (is it a run folder? make one "
+    throw std::runtime_error(dir + " holds no run.h5 (is it a run folder? make one "
                              "with `netfall run SCENE --out " + dir + "`)");
   std::unique_ptr<RunReader> r;
   try {
     r = std::make_unique<RunReader>(path);
   } catch (const std::exception& e) {
-    throw std::runtime_error("render: cannot read " + path + " (corrupt or not a run file): " +
+    throw std::runtime_error("cannot read " + path + " (corrupt or not a run file): " +
                              e.what());
   }
-  if (r->n_frames() == 0) throw std::runtime_error("render: " + path + " holds no frames");
+  if (r->n_frames() == 0) throw std::runtime_error(path + " holds no frames");
   return r;
 }
 
@@ -52,29 +52,29 @@ std::vector<int> select_frames(const RunReader& r, const RenderOptions& o) {
   if (!o.frames.empty()) {
     for (int k : o.frames) {
       if (k < 0 || k >= n)
-        throw std::runtime_error("render: frame " + std::to_string(k) + " out of range (the run has " +
+        throw std::runtime_error("frame " + std::to_string(k) + " out of range (the run has " +
                                  std::to_string(n) + " frames, 0.." + std::to_string(n - 1) + ")");
       if (std::find(out.begin(), out.end(), k) == out.end()) out.push_back(k);
     }
     return out;
   }
-  if (o.every < 1) throw std::runtime_error("render: --every must be at least 1");
+  if (o.every < 1) throw std::runtime_error("every must be at least 1 (--every N)");
   for (int k = 0; k < n; k += o.every) out.push_back(k);
   return out;
 }
 
 void check_options(const RenderOptions& o) {
   if (o.width < 16 || o.height < 16 || o.width > 8192 || o.height > 8192)
-    throw std::runtime_error("render: size " + std::to_string(o.width) + "x" + std::to_string(o.height) +
+    throw std::runtime_error("size " + std::to_string(o.width) + "x" + std::to_string(o.height) +
                              " out of range (16..8192 pixels each way)");
   if (o.out_subdir.empty() || o.out_subdir.find('/') != std::string::npos || o.out_subdir == "." ||
       o.out_subdir == "..")
-    throw std::runtime_error("render: output subfolder \"" + o.out_subdir + "\" must be a plain name");
+    throw std::runtime_error("output subfolder \"" + o.out_subdir + "\" must be a plain name");
   if (o.multisamples < 0 || o.multisamples > 16)
-    throw std::runtime_error("render: multisamples must be 0..16");
-  if (o.movie_fps < 1 || o.movie_fps > 240) throw std::runtime_error("render: movie_fps must be 1..240");
+    throw std::runtime_error("multisamples must be 0..16");
+  if (o.movie_fps < 1 || o.movie_fps > 240) throw std::runtime_error("movie_fps must be 1..240");
   if (!(o.tension_max >= 0) || !std::isfinite(o.tension_max))
-    throw std::runtime_error("render: tension_max must be >= 0 N");
+    throw std::runtime_error("tension_max must be >= 0 N");
   // Unknown view names throw here, before any work.
   view_direction(BarrierAxes{}, o.view);
 }
@@ -94,10 +94,9 @@ struct Survey {
 };
 
 // Reads every frame once (one at a time): the peak force over all drawn segments (for the
-// colour scale) and everything the frames show (for the camera). A boulder counts
-// once it has moved from where it started, or when it waits near the barrier (within half
-// the barrier's size): a boulder parked far away does not shrink the barrier. Points
-// absurdly far out (an unstable run) are left out.
+// colour scale) and everything the frames show (for the camera): nodes, and boulders while
+// they are in the scene (see BoulderPresence). Points absurdly far out (an unstable run)
+// are left out.
 Survey survey(const RunReader& r, const std::vector<int>& frames, const std::string& view, int w, int h,
               bool need_peak) {
   // The scene keeps clear of the title (top) and of the legend (right).
@@ -113,19 +112,29 @@ Survey survey(const RunReader& r, const std::vector<int>& frames, const std::str
     for (const Vec3& v : b.vertices) rad = std::max(rad, v.norm());
     radius.push_back(rad);
   }
-  const BarrierAxes axes = barrier_axes(x, b0);
+  // The barrier's plane: the ring nets' nodes, else every node but the anchors.
+  std::vector<int> net;
+  {
+    const auto seg = r.segments();
+    const auto kind = r.segment_kind();
+    std::vector<char> in(x.size(), 0);
+    for (size_t i = 0; i < seg.size() && i < kind.size(); ++i)
+      if (kind[i] == 2)
+        for (int n : seg[i])
+          if (n >= 0 && n < static_cast<int>(x.size())) in[static_cast<size_t>(n)] = 1;
+    if (std::count(in.begin(), in.end(), 1) < 3) {
+      std::fill(in.begin(), in.end(), 1);
+      for (int n : r.anchor_nodes())
+        if (n >= 0 && n < static_cast<int>(x.size())) in[static_cast<size_t>(n)] = 0;
+    }
+    for (size_t i = 0; i < in.size(); ++i)
+      if (in[i]) net.push_back(static_cast<int>(i));
+  }
+  const BarrierAxes axes = barrier_axes(x, b0, net);
   CameraFit fit(axes, view_direction(axes, view));
   const double reach = 20 * axes.size;
   auto near = [&](const Vec3& p) { return p.allFinite() && (p - axes.centre).norm() < reach; };
-  Vec3 lo = axes.centre, hi = axes.centre;
-  for (const Vec3& p : x) {
-    lo = lo.cwiseMin(p);
-    hi = hi.cwiseMax(p);
-  }
-  auto waits_near = [&](const Vec3& p) {
-    const Vec3 out = (lo - p).cwiseMax(p - hi).cwiseMax(Vec3::Zero());
-    return p.allFinite() && out.norm() <= 0.5 * axes.size;
-  };
+  const BoulderPresence presence(x, b0);
 
   // The camera sees every frame of the run (every stride-th of a very long one) plus the
   // selected ones: key frames and a movie of the same run get the same camera.
@@ -147,7 +156,7 @@ Survey survey(const RunReader& r, const std::vector<int>& frames, const std::str
       if (near(p)) fit.add(p);
     const auto b = r.body_position(k);
     for (size_t i = 0; i < b.size(); ++i)
-      if (i < b0.size() && near(b[i]) && ((b[i] - b0[i]).norm() > 1e-9 || waits_near(b0[i])))
+      if (near(b[i]) && presence.in_scene(i, b[i]))
         fit.add(b[i], i < radius.size() ? radius[i] : 0);
   }
   s.camera = fit.solve(w, h, area);
@@ -162,6 +171,7 @@ void place_camera(vtkCamera* cam, const CameraPose& p) {
   cam->SetParallelScale(p.parallel_scale);
   cam->SetViewAngle(p.view_angle);
   cam->SetWindowCenter(p.window_center[0], p.window_center[1]);
+  cam->SetClippingRange(p.clip[0], p.clip[1]);
 }
 
 }  // namespace
@@ -182,7 +192,7 @@ RenderResult render_run(const std::string& run_dir, const RenderOptions& o) {
   const std::unique_ptr<RunReader> run = open_run(run_dir);
   const std::vector<int> frames = select_frames(*run, o);
   if (o.movie && find_program("ffmpeg").empty())
-    throw std::runtime_error("render: --movie needs ffmpeg, which is not on PATH: install ffmpeg "
+    throw std::runtime_error("--movie needs ffmpeg, which is not on PATH: install ffmpeg "
                              "(apt-get install ffmpeg)");
 
   const Survey sv = survey(*run, frames, o.view, o.width, o.height, o.tension_max <= 0);
@@ -225,7 +235,6 @@ RenderResult render_run(const std::string& run_dir, const RenderOptions& o) {
     PngWriterThread png(o.width, o.height, /*compression_level=*/2);
     for (int k : frames) {
       scene.update(k);
-      ren->ResetCameraClippingRange();
       window->Render();
       read_frame(window, rgba);
       char name[32];

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <stdexcept>
 
 #include <vtkActor.h>
 #include <vtkCellArray.h>
@@ -137,6 +138,21 @@ vtkSmartPointer<vtkLookupTable> force_lookup_table(double max) {
 RunScene::RunScene(const RunReader& run, vtkRenderer* ren, const SceneLook& look)
     : run_(run), n_frames_(run.n_frames()) {
   for (const PhaseRecord& p : run.phases()) phase_names_.push_back(p.name);
+  // Node references must name nodes: a corrupt file would otherwise crash VTK.
+  const int n = run.n_nodes();
+  auto check = [&](int node, const std::string& what) {
+    if (node < 0 || node >= n)
+      throw std::runtime_error(run.path() + ": " + what + " names node " + std::to_string(node) +
+                               " but the run has " + std::to_string(n) + " nodes (corrupt file?)");
+  };
+  const auto seg = run.segments();
+  for (size_t s = 0; s < seg.size(); ++s)
+    for (int node : seg[s]) check(node, "segment " + std::to_string(s));
+  for (const auto& p : run.post_nodes())
+    for (int node : p) check(node, "a post");
+  for (int node : run.anchor_nodes()) check(node, "an anchor");
+  run.positions(0, x_);
+  presence_ = std::make_unique<BoulderPresence>(x_, run.body_position(0));
   x_.resize(run.n_nodes());
   points_->SetDataTypeToDouble();
   points_->SetNumberOfPoints(run.n_nodes());
@@ -394,6 +410,7 @@ void RunScene::build_text(vtkRenderer* ren, const SceneLook& look) {
 
 void RunScene::update(int k) {
   // Nodes: straight into the shared point array (Vec3 is three packed doubles).
+  static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 must be three packed doubles");
   run_.positions(k, x_);
   if (!x_.empty()) {
     auto* data = vtkDoubleArray::SafeDownCast(points_->GetData());
@@ -444,7 +461,12 @@ void RunScene::update(int k) {
     const auto rot = run_.body_orientation(k);
     for (size_t i = 0; i < bodies_.size(); ++i) {
       const Vec3 t = i < pos.size() ? pos[i] : Vec3(Vec3::Zero());
-      const Mat3 R = i < rot.size() ? rot[i].normalized().toRotationMatrix() : Mat3(Mat3::Identity());
+      const bool shown = presence_->in_scene(i, t);
+      bodies_[i].actor->SetVisibility(shown);
+      if (!shown) continue;
+      const Mat3 R = i < rot.size() && rot[i].coeffs().allFinite() && rot[i].norm() > 0
+                         ? rot[i].normalized().toRotationMatrix()
+                         : Mat3(Mat3::Identity());
       set_matrix(bodies_[i].actor, R, t);
     }
   }

@@ -8,15 +8,18 @@
 //   segments kind 2 (ring sides)                       closed polylines per ring, thin lines
 //   posts                                              cylinders head-base, their diameter
 //   anchors                                            small dark spheres
-//   bodies                                             sphere or polyhedron mesh, placed
+//   bodies                                             sphere or polyhedron mesh, placed;
+//                                                      hidden while parked far away
 //   text                                               scene name, t and phase, legend [kN]
 #include <array>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include <vtkNew.h>
 #include <vtkSmartPointer.h>
 
+#include "camera.h"
 #include "io/run_file.h"
 
 class vtkActor;
@@ -97,6 +100,7 @@ class RunScene {
 
   std::vector<Post> posts_;
   std::vector<Body> bodies_;
+  std::unique_ptr<BoulderPresence> presence_;
 
   vtkNew<vtkTextActor> title_, stamp_, corner_;
   vtkNew<vtkScalarBarActor> legend_;

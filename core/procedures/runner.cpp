@@ -278,13 +278,17 @@ RunResult run(const Model& m, const RunOptions& opt) {
       ++total_steps;
       if (p.kinetic_damping) {
         // Dynamic relaxation: at a peak of the kinetic energy every velocity is zeroed.
+        // Free nodes only: a post's attached nodes move with the post, whose own motion
+        // the post model damps (zeroing their velocities would book energy never removed).
         double ke = 0;
-        for (int n = 0; n < m.nodes.size(); ++n) ke += m.nodes.mass[n] * s.v[n].squaredNorm();
+        for (int n = 0; n < m.nodes.size(); ++n)
+          if (s.inv_mass[n] > 0) ke += m.nodes.mass[n] * s.v[n].squaredNorm();
         for (int b = 0; b < m.bodies.size(); ++b)
           if (s.active[b]) ke += m.bodies.mass[b] * s.bv[b].squaredNorm() + s.bL[b].dot(s.bw[b]);
         ke *= 0.5;
         if (ke < ke_prev) {
-          for (Vec3& v : s.v) v.setZero();
+          for (int n = 0; n < m.nodes.size(); ++n)
+            if (s.inv_mass[n] > 0) s.v[n].setZero();
           for (int b = 0; b < m.bodies.size(); ++b) s.bv[b].setZero(), s.bL[b].setZero(), s.bw[b].setZero();
           s.energy.damping += ke;
           ke = 0;

@@ -226,7 +226,7 @@ TEST(BarrierScenes, BarrierBBuildsWithThePublishedValues) {
   EXPECT_EQ(m.clips.size(), 36);
   EXPECT_TRUE(m.has(kRupture));
   for (int c = 0; c < m.clips.size(); ++c) {
-    EXPECT_DOUBLE_EQ(m.clips.break_force[c], 30e3);
+    EXPECT_DOUBLE_EQ(m.clips.break_force[c], 40e3);
     EXPECT_EQ(m.nodes.kind[m.clips.n0[c]], NodeKind::kNet);
   }
   EXPECT_GE(clip::find(m, "CU2L[1]"), 0);

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -252,6 +253,24 @@ TEST_F(VizRender, BadOptionsAreRefusedBeforeAnyOutput) {
   EXPECT_THROW(nf::viz::parse_size("640x", w, h), std::runtime_error);
 }
 
+TEST_F(VizRender, MovieWithoutFfmpegSaysSoBeforeRendering) {
+  const std::string path = std::getenv("PATH") ? std::getenv("PATH") : "";
+  setenv("PATH", "/nonexistent", 1);
+  nf::viz::RenderOptions o;
+  o.width = kW;
+  o.height = kH;
+  o.movie = true;
+  o.out_subdir = "no_ffmpeg";
+  try {
+    nf::viz::render_run(dir(), o);
+    ADD_FAILURE() << "rendered a movie without ffmpeg";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("install ffmpeg"), std::string::npos) << e.what();
+  }
+  setenv("PATH", path.c_str(), 1);
+  EXPECT_FALSE(fs::exists(fs::path(dir()) / "no_ffmpeg"));
+}
+
 TEST(VizRenderErrors, MissingRunFileSaysSoAndWritesNothing) {
   TempDir d("missing");
   try {
@@ -334,6 +353,17 @@ TEST(VizCamera, BarrierAxesFollowTheNet) {
     EXPECT_NEAR(d.up.norm(), 1, 1e-9) << v;
     EXPECT_NEAR(d.up.dot(d.to_camera), 0, 1e-9) << v;
   }
+}
+
+TEST(VizCamera, ParkedBoulderIsOutOfTheScene) {
+  using nf::Vec3;
+  const std::vector<Vec3> net = {Vec3(0, 0, 0), Vec3(4, 0, 0), Vec3(0, 0, 2), Vec3(4, 0, 2)};
+  // Body 0 parked 20 m upstream, body 1 waiting just in front of the net.
+  const nf::viz::BoulderPresence p(net, {Vec3(2, 20, 1), Vec3(2, 1, 1)});
+  EXPECT_FALSE(p.in_scene(0, Vec3(2, 20, 1)));
+  EXPECT_TRUE(p.in_scene(0, Vec3(2, 0.5, 1)));  // launched
+  EXPECT_TRUE(p.in_scene(1, Vec3(2, 1, 1)));
+  EXPECT_FALSE(p.in_scene(0, Vec3(NAN, 0, 0)));
 }
 
 TEST(VizCamera, FitKeepsEveryPointOnScreen) {
