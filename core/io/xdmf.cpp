@@ -41,7 +41,7 @@ void write_xdmf(const std::string& xdmf_path, const std::string& h5_file_name,
                 const RunReader& r) {
   // Every drawn segment (cables, sliding cables, ring sides, devices) when the file has
   // them; older files only the cable bars.
-  const bool segs = r.has_dataset("/frames/segment_force");
+  const bool segs = r.has_dataset("/frames/segment_force") && r.n_segments() > 0;
   const int nf = r.n_frames(), nn = r.n_nodes(), nb = segs ? r.n_segments() : r.n_bars();
   const char* topo = segs ? "/topology/segments" : "/topology/bar_nodes";
   const char* force = segs ? "/frames/segment_force" : "/frames/bar_tension";

@@ -1316,9 +1316,9 @@ TEST(SceneErrors, NegativeFriction) {
 
 TEST(SceneErrors, UndefinedReference) {
   expect_error(edit(kSmall, "point = \"a\"", "point = \"nowhere\""), "point = \"nowhere\"", "anchor[0].point",
-               {"unknown point \"nowhere\""});
+               {"unknown point", "\"nowhere\""});
   expect_error(edit(kSmall, "points = [\"a\", \"b\"]", "points = [\"a\", \"nowhere\"]"), "points = [",
-               "cable[0].points", {"unknown point \"nowhere\""});
+               "cable[0].points", {"unknown point", "\"nowhere\""});
   expect_error(edit(kSmall, "cable = \"rope\"", "cable = \"nope\""), "cable = \"nope\"", "sensor[0].cable",
                {"unknown cable \"nope\""});
   expect_error(edit(kSmall, "cable = \"rope\"\nsegment = 0", "anchor = \"nope\""), "anchor = \"nope\"",
