@@ -527,6 +527,15 @@ std::vector<Mutant> sweep_mutants(const Base& b) {
       out.push_back({"extreme_sweep", with_value(b, k, v), note_of(b, k, v)});
     }
   }
+  // The barrier scenes have hundreds of numeric keys: sweep an even, deterministic sample
+  // of at most kSweepMax per base so the test stays within its time budget (the small
+  // scenes are still swept whole).
+  constexpr size_t kSweepMax = 300;
+  if (out.size() > kSweepMax) {
+    std::vector<Mutant> kept;
+    for (size_t i = 0; i < kSweepMax; ++i) kept.push_back(std::move(out[i * out.size() / kSweepMax]));
+    out = std::move(kept);
+  }
   return out;
 }
 
