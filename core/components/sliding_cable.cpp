@@ -350,7 +350,8 @@ double solve(const Model& m, State& s, int c) {
   // lengths before this redistribution. Booking this (rather than sigma times the jump of
   // -dE/dl at the committed tensions, whose error is O(k dx^2 (e - 1)) per step, an
   // energy gain of a few % where a cable slides fast through light net nodes) makes the
-  // ledger close to the integrator's order. Only a step where material moved books
+  // ledger close to the integrator's order (a step's value can come out negative: the
+  // scheme's own error, booked where it arises). Only a step where material moved books
   // anything: a sticking cable is elastic bars.
   bool moved = false;
   for (int k = f + 1; k < e; ++k) moved = moved || sig[k] != 0;
