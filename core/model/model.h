@@ -169,9 +169,8 @@ struct MeasureSpec {
 };
 
 struct Output {
-  double frame_rate = 500;         // [Hz] node positions (and element forces)
+  double frame_rate = 500;         // [Hz] node positions and element forces
   double force_rate = 10000;       // [Hz] named sensor series
-  double element_force_rate = 0;   // [Hz] element forces; 0: with the frames
 };
 
 struct Model {

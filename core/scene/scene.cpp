@@ -22,7 +22,6 @@ SolverOptions read_solver(Table& root, ModelBuilder& b) {
   Table out = root.table("output");
   b.m.output.frame_rate = out.number("frame_rate", 500, Range::open_closed(0, 1e7));  // [Hz]
   b.m.output.force_rate = out.number("force_rate", 10000, Range::open_closed(0, 1e7));  // [Hz]
-  b.m.output.element_force_rate = out.number("element_force_rate", 0, Range::closed(0, 1e7));
   out.finish();
   return o;
 }
@@ -71,8 +70,6 @@ void read_launch(Table& t, const ModelBuilder& b, Phase& p, const Vec3& gravity)
   p.launch_position = target - dir * (radius + gap);
   p.launch_velocity = dir * speed;
 }
-
-const char* kPhaseTypes[] = {"dynamic", "equilibrium", "impact"};
 
 }  // namespace
 
@@ -150,7 +147,6 @@ void read_phases(Table& root, ModelBuilder& b) {
   }
   if (b.m.phases.empty())
     root.error("phase", "a scene needs at least one [[phase]] (name, duration [s]) or a [test] preset");
-  (void)kPhaseTypes;
 }
 
 // [measures]: the cables whose distance is the barrier height, the impacted module.
