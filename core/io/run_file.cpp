@@ -869,7 +869,7 @@ const std::string& RunReader::path() const { return p_->path; }
 void RunReader::refresh() {
   Impl& r = *p_;
   if (r.swmr) {
-    for (Id* d : {&r.time, &r.phase, &r.positions, &r.tension, &r.body_pos, &r.body_q,
+    for (Id* d : {&r.time, &r.phase, &r.positions, &r.tension, &r.seg_force, &r.body_pos, &r.body_q,
                   &r.s_time, &r.s_values, &r.phases})
       if (d->valid())
         check_status(H5Drefresh(d->get()), r.path, "cannot refresh datasets");

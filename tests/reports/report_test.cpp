@@ -272,7 +272,7 @@ const Runs& runs() {
       fs::remove(base / "stamp");
       spit(base / "mini_barrier.toml", kMiniScene);
       run_scene(base / "mini_barrier.toml", {}, x.mini);
-      run_scene(fs::path(NETFALL_SOURCE_DIR) / "templates/scenes/cable_net.toml",
+      run_scene(fs::path(NETFALL_SOURCE_DIR) / "templates/scenes/cable_net_launch.toml",
                 {"phase.2.duration=0.3", "output.frame_rate=250"}, x.net);
       spit(base / "stamp", stamp);
     }

@@ -112,7 +112,14 @@ class VizRender : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     run_dir_ = new TempDir("run");
-    const nf::Model m = nf::load_model(NETFALL_SOURCE_DIR "/templates/scenes/cable_net.toml",
+    try {
+      make_run();
+    } catch (const std::exception& e) {
+      setup_error_ = new std::string(e.what());
+    }
+  }
+  static void make_run() {
+    const nf::Model m = nf::load_model(NETFALL_SOURCE_DIR "/templates/scenes/cable_net_launch.toml",
                                        {"cable_grid.0.cells_u=8", "cable_grid.0.cells_v=8",
                                         "sensor.0.segment=36", "sensor.1.anchor=net[0,4]", "output.frame_rate=200",
                                         "phase.0.duration=0.3", "phase.1.duration=0.12",
@@ -121,16 +128,24 @@ class VizRender : public ::testing::Test {
     nf::RunOptions o;
     o.out_dir = run_dir_->path.string();
     const nf::RunResult r = nf::run(m, o);
-    ASSERT_TRUE(r.completed) << r.message;
+    if (!r.completed) setup_error_ = new std::string(r.message);
+  }
+  // A failed suite set-up would show as "skipped" in ctest: fail every test instead.
+  void SetUp() override {
+    if (setup_error_) FAIL() << "suite set-up run failed: " << *setup_error_;
   }
   static void TearDownTestSuite() {
     delete run_dir_;
     run_dir_ = nullptr;
+    delete setup_error_;
+    setup_error_ = nullptr;
   }
   static std::string dir() { return run_dir_->path.string(); }
   static TempDir* run_dir_;
+  static std::string* setup_error_;
 };
 TempDir* VizRender::run_dir_ = nullptr;
+std::string* VizRender::setup_error_ = nullptr;
 
 // Bounding box of the non-background pixels left of the legend and below the title, as
 // fractions of the picture: x0, x1, y0, y1 (y up).
