@@ -57,6 +57,46 @@ int frame_at(const std::vector<double>& times, double t) {
   return best;
 }
 
+// A scene written for plain runs ([[phase]] tables, no [test]): the protocol takes its launch
+// from the first impact phase and its relaxation settings from the equilibrium phases
+// around it, so the certified barrier is the one the scene describes. False: no impact.
+bool test_from_phases(SceneDoc& doc, bool quiet) {
+  // value_text gives TOML text: a string comes quoted ('impact' or "impact").
+  auto unquoted = [](std::string v) {
+    if (v.size() >= 2 && (v.front() == '\'' || v.front() == '"') && v.back() == v.front()) v = v.substr(1, v.size() - 2);
+    return v;
+  };
+  int impact = -1, eq_before = -1, eq_after = -1;
+  for (int k = 0;; ++k) {
+    const std::string p = "phase." + std::to_string(k) + ".";
+    if (doc.value_text(p + "name").empty()) break;
+    const std::string type = unquoted(doc.value_text(p + "type"));
+    if (type == "impact" && impact < 0) impact = k;
+    if (type == "equilibrium") {
+      if (impact < 0 && eq_before < 0) eq_before = k;
+      if (impact >= 0 && eq_after < 0) eq_after = k;
+    }
+  }
+  if (impact < 0) return false;
+  auto copy = [&](int k, const char* from, const char* to) {
+    if (k < 0) return;
+    const std::string v = doc.value_text("phase." + std::to_string(k) + "." + from);
+    if (!v.empty()) doc.apply_override(std::string("test.") + to + "=" + v);
+  };
+  for (const char* key : {"boulder", "target", "direction", "position", "speed", "energy", "velocity", "gap", "stop_speed"})
+    copy(impact, key, key);
+  copy(impact, "duration", "impact_time");
+  copy(eq_before, "duration", "equilibrium_time");
+  for (const char* key : {"damping", "residual_tol", "kinetic_damping"}) copy(eq_before, key, key);
+  copy(eq_after, "duration", "hold_time");
+  copy(eq_after, "duration", "removal_time");
+  if (!quiet)
+    std::printf("no [test] table: the launch comes from phase '%s'%s\n",
+                unquoted(doc.value_text("phase." + std::to_string(impact) + ".name")).c_str(),
+                eq_before >= 0 ? ", the relaxation settings from the equilibrium before it" : "");
+  return true;
+}
+
 }  // namespace
 
 int cmd_certify(const std::string& scene, const std::string& test, double energy, std::string out,
@@ -66,8 +106,10 @@ int cmd_certify(const std::string& scene, const std::string& test, double energy
     SceneDoc doc = SceneDoc::load(scene);
     for (const std::string& s : sets) doc.apply_override(s);
     Diagnostics diag;
-    if (!doc.root(&diag).has("test")) {
-      std::fprintf(stderr, "%s: certify needs a [test] table (boulder, target, direction, energy or speed)\n",
+    if (!doc.root(&diag).has("test") && !test_from_phases(doc, quiet)) {
+      std::fprintf(stderr,
+                   "%s: certify needs a [test] table (boulder, target, direction, energy or speed) or an "
+                   "impact [[phase]] to take them from\n",
                    scene.c_str());
       return 1;
     }

@@ -492,6 +492,7 @@ void forces(const Model& m, State& s) {
   const bool plastic_on = m.has(kPlasticity), rupture_on = m.has(kRupture);
   double work = 0;
   double peak_all = st.peak_all;
+  double peak_phase = st.peak_phase;
   int peak_ring = st.peak_ring;
 
   for (int r = 0; r < n; ++r) {
@@ -513,6 +514,7 @@ void forces(const Model& m, State& s) {
     const double tau = tp + std::max(std::max(fk[0], fk[1]), std::max(fk[2], fk[3]));
     perim[r] = tp;
     tension[r] = tau;
+    peak_phase = std::max(peak_phase, tau);
     if (tau > peak[r]) {
       peak[r] = tau;
       if (tau > peak_all) {
@@ -547,6 +549,7 @@ void forces(const Model& m, State& s) {
     for (int i = 0; i < 4; ++i) f[q[i]] += fn[i];
   }
   st.peak_all = peak_all;
+  st.peak_phase = peak_phase;
   st.peak_ring = peak_ring;
   s.energy.net_plastic += work;
 }

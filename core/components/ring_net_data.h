@@ -84,6 +84,7 @@ struct RingNetState {
   std::vector<uint8_t> broken;    // (n_ring) 1 once the ring ruptured (it carries nothing)
   std::vector<double> broken_t;   // (n_ring) [s] time of rupture (kInf while intact)
   double peak_all = 0;            // [N] largest ring tension over the net(s)
+  double peak_phase = 0;          // [N] the same since the runner last reset it (per phase)
   int peak_ring = -1;             // ring where it occurred
   int n_broken = 0;               // rings ruptured so far
 };

@@ -260,7 +260,7 @@ RunResult run(const Model& m, const RunOptions& opt) {
     double max_defl = 0, max_defl_phase = 0, t_max_defl = t_start;
     double min_height = kInf;
     double residual = -1;  // [-] max out-of-balance force over the largest weight
-    double ring_peak = 0;  // [N] largest ring tension seen at the frames of this phase
+    s.ring.peak_phase = 0;  // [N] largest ring tension of this phase, kept by the ring kernel
     // Impact tracking: first contact, the boulder's travel after it, braking time.
     const int ib = p.boulder;
     double t_contact = -1, t_braked = -1, travel = 0;
@@ -315,7 +315,6 @@ RunResult run(const Model& m, const RunOptions& opt) {
         if (defl > max_defl) max_defl = defl, t_max_defl = s.t;
         max_defl_phase = std::max(max_defl_phase, measures::max_deflection(s.x, x_start, dir_imp));
         if (p.type == PhaseType::kImpact) min_height = std::min(min_height, measures::barrier_height(m, s.x, dir_imp));
-        for (double t : s.ring.tension) ring_peak = std::max(ring_peak, t);
         if (out) out->append_frame(s);
         if (!watch()) {
           stop = true;
@@ -404,7 +403,7 @@ RunResult run(const Model& m, const RunOptions& opt) {
     if (m.rings.size() > 0) {
       double ult = kInf;
       for (const RingType& rt : m.rings.types) ult = std::min(ult, rt.ultimate_tension);
-      pj["ring_peak_tension_N"] = ring_peak;
+      pj["ring_peak_tension_N"] = s.ring.peak_phase;
       pj["ring_ultimate_N"] = num(ult);
       pj["rings_broken"] = s.ring.n_broken;
     }

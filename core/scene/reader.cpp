@@ -7,6 +7,7 @@
 #include <climits>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <sstream>
@@ -963,6 +964,31 @@ void SceneDoc::apply_override(const std::string& assignment) {
 Table SceneDoc::root(Diagnostics* diag) const { return Table(tbl_.get(), "", file_, diag); }
 
 std::string quoted(std::string_view s) { return quote_text(s); }
+
+std::string SceneDoc::value_text(const std::string& path) const {
+  if (!tbl_) return {};
+  const toml::node* n = tbl_.get();
+  size_t start = 0;
+  while (n && start <= path.size()) {
+    const size_t dot = path.find('.', start);
+    const std::string key = path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    if (const toml::table* t = n->as_table()) {
+      n = t->get(key);
+    } else if (const toml::array* a = n->as_array()) {
+      char* end = nullptr;
+      const unsigned long i = std::strtoul(key.c_str(), &end, 10);
+      n = (!key.empty() && *end == 0 && i < a->size()) ? a->get(i) : nullptr;
+    } else {
+      n = nullptr;
+    }
+    if (dot == std::string::npos) break;
+    start = dot + 1;
+  }
+  if (!n || n->is_table() || n->is_array_of_tables()) return {};
+  std::ostringstream os;
+  n->visit([&](const auto& v) { os << v; });
+  return os.str();
+}
 
 bool SceneDoc::erase(const std::string& path) {
   if (!tbl_) return false;

@@ -123,6 +123,9 @@ class SceneDoc {
   void apply_override(const std::string& assignment);
   // Removes a key given by a dotted path of tables ("test.speed"); false when absent.
   bool erase(const std::string& path);
+  // The TOML text of the value at a dotted path ("phase.1.target": array indices allowed),
+  // ready for apply_override; empty when there is no such value.
+  std::string value_text(const std::string& path) const;
 
   Table root(Diagnostics* diag) const;
   const std::string& text() const { return text_; }

@@ -607,6 +607,26 @@ TEST_F(LoadTest, MissingDirectoryAndHugeFiles) {
 }
 
 // ---------------------------------------------------------------- --set overrides
+// value_text: what certify copies from a scene's phases into its [test] table.
+TEST(Override, ValueTextRoundTripsThroughApplyOverride) {
+  SceneDoc d = doc(
+      "[solver]\ndt = 1e-5\n[[phase]]\nname = \"eq\"\n[[phase]]\nname = \"hit\"\n"
+      "target = [7.5, 0.0, 1.375]\nkinetic_damping = true\n");
+  EXPECT_EQ(d.value_text("phase.1.name"), "'hit'");
+  EXPECT_EQ(d.value_text("phase.1.kinetic_damping"), "true");
+  EXPECT_EQ(std::stod(d.value_text("solver.dt")), 1e-5);  // printed to round-trip
+  EXPECT_EQ(d.value_text("phase.2.name"), "");   // index out of range
+  EXPECT_EQ(d.value_text("phase.x.name"), "");   // not an index
+  EXPECT_EQ(d.value_text("phase"), "");          // an array of tables is no value
+  EXPECT_EQ(d.value_text("solver"), "");         // nor is a table
+  EXPECT_EQ(d.value_text("solver.dt.x"), "");    // path through a value
+  d.apply_override("test.target=" + d.value_text("phase.1.target"));
+  Diagnostics diag;
+  Table t = d.root(&diag).table("test");
+  const Vec3 v = t.vec3("target", Vec3::Zero());
+  EXPECT_EQ(v, Vec3(7.5, 0.0, 1.375));
+}
+
 
 TEST(Override, ReplaceCreateAndIndex) {
   SceneDoc d = doc(

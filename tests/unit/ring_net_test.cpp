@@ -847,6 +847,10 @@ TEST(RingNetTemplates, ShippedScenesRun) {
     EXPECT_NEAR(s.ring.tension[0], mg / 2, 0.03 * mg / 2);
     EXPECT_NEAR(span, kPi * D / 2, 0.03 * kPi * D / 2);
     EXPECT_EQ(s.ring.n_broken, 0);
+    // summary.json's per-phase peak is the kernel's every-step peak, not a frame sample.
+    double peak = 0;
+    for (const auto& ph : r.summary["phases"]) peak = std::max(peak, ph["ring_peak_tension_N"].get<double>());
+    EXPECT_EQ(peak, s.ring.peak_all);
     EXPECT_GT(s.energy.net_plastic, 0);
   }
   // 3 x 3 panel under a 1500 kg load: at rest, intact, the top border carrying the weight.
