@@ -92,7 +92,13 @@ void evaluate_checks(Dossier& d) {
               "A \u2265 " + fmt::pct(e.cat_A_min, 0) + ", B " + fmt::pct(e.cat_C_max, 0) + "\u2013" + fmt::pct(e.cat_A_min, 0) +
                   ", C \u2264 " + fmt::pct(e.cat_C_max, 0) + " of h_N",
               "", Status::kNA, ""};
-      if (L.h_ratio && L.h_nominal_m && L.h_residual_m) {
+      if (L.passed.value_or(false)) {
+        // ETAG 27 classifies the height of a kit that held the block; one it went through
+        // has failed the test, and the net springing back means nothing.
+        c.value = "\u2014";
+        c.margin = "\u2014";
+        c.note = "not classified: the block passed through the net";
+      } else if (L.h_ratio && L.h_nominal_m && L.h_residual_m) {
         const double q = *L.h_ratio;
         c.value = "h_R/h_N = " + fmt::pct(q) + " (" + fmt::m(*L.h_residual_m, 2) + " / " + fmt::m(*L.h_nominal_m, 2) +
                   "): category " + L.category;

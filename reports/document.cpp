@@ -197,10 +197,15 @@ Document make_document(const Dossier& d) {
     row("Elongation during the launch", [&](const Launch& L) { return n(fmt::m(L.phase_max_deflection_m)); });
     row("Braking time", [&](const Launch& L) { return n(L.braking_time_s ? fmt::s(*L.braking_time_s) : kDash); });
     row("Nominal height h_N", [&](const Launch& L) { return n(L.h_nominal_m ? fmt::m(*L.h_nominal_m, 2) : kDash); });
+    // A block that went through leaves no residual height to classify (ETAG 27).
     row("Residual height h_R (block in the net)", [&](const Launch& L) {
+      if (L.passed.value_or(false)) return n("not applicable: block passed through");
       return n(L.h_residual_m ? fmt::m(*L.h_residual_m, 2) + " (" + fmt::pct(*L.h_ratio) + ")" : kDash);
     });
-    row("Residual height category", [&](const Launch& L) { return c(L.category.empty() ? kDash : L.category, "strong"); });
+    row("Residual height category", [&](const Launch& L) {
+      if (L.passed.value_or(false)) return c(kDash, "strong");
+      return c(L.category.empty() ? kDash : L.category, "strong");
+    });
     row("Residual height after removal", [&](const Launch& L) {
       return n(L.h_removed_m ? fmt::m(*L.h_removed_m, 2) + " (" + fmt::pct(L.h_removed_ratio.value_or(0)) + ")" : kDash);
     });

@@ -365,6 +365,7 @@ RunWriter::RunWriter(const std::string& path, const Model& m, const std::string&
 
   // Provenance.
   write_attr_string(root, f, "scene_text", m.scene_text);
+  write_attr_string(root, f, "scene_file_text", m.scene_file_text);
   write_attr_string(root, f, "scene_path", m.scene_path);
   write_attr_string(root, f, "program_version", version);
   write_attr_string(root, f, "source_revision", revision);

@@ -931,6 +931,7 @@ void SceneDoc::apply_override(const std::string& assignment) {
     if (auto* t = cur->as_table()) {
       if (last) {
         t->insert_or_assign(seg, std::move(value));
+        changes_.push_back("--set " + assignment);
         return;
       }
       next = t->get(seg);
@@ -949,6 +950,7 @@ void SceneDoc::apply_override(const std::string& assignment) {
              (a->empty() ? "" : " (valid indices 0.." + std::to_string(a->size() - 1) + ")"));
       if (last) {
         a->replace(a->cbegin() + static_cast<std::ptrdiff_t>(idx), std::move(value));
+        changes_.push_back("--set " + assignment);
         return;
       }
       next = a->get(idx);
@@ -990,6 +992,15 @@ std::string SceneDoc::value_text(const std::string& path) const {
   return os.str();
 }
 
+std::string SceneDoc::effective_text() const {
+  if (changes_.empty() || !tbl_) return text_;
+  std::ostringstream os;
+  os << "# " << file_ << " as run: the file's text with these changes\n";
+  for (const std::string& c : changes_) os << "#   " << c << "\n";
+  os << *tbl_ << "\n";
+  return os.str();
+}
+
 bool SceneDoc::erase(const std::string& path) {
   if (!tbl_) return false;
   toml::table* t = tbl_.get();
@@ -997,7 +1008,11 @@ bool SceneDoc::erase(const std::string& path) {
   for (;;) {
     const size_t dot = path.find('.', start);
     const std::string key = path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
-    if (dot == std::string::npos) return t->erase(key) > 0;
+    if (dot == std::string::npos) {
+      if (t->erase(key) == 0) return false;
+      changes_.push_back("erase " + path);
+      return true;
+    }
     toml::node* n = t->get(key);
     if (!n || !n->is_table()) return false;
     t = n->as_table();

@@ -129,6 +129,9 @@ class SceneDoc {
 
   Table root(Diagnostics* diag) const;
   const std::string& text() const { return text_; }
+  // The scene as run: the file's text when nothing changed it, else the changed document
+  // written out as TOML after a comment header listing the changes (comments are lost).
+  std::string effective_text() const;
   const std::string& file() const { return file_; }
 
   SceneDoc(SceneDoc&&) noexcept;
@@ -139,6 +142,7 @@ class SceneDoc {
   SceneDoc();
   std::unique_ptr<toml::table> tbl_;
   std::string text_, file_;
+  std::vector<std::string> changes_;  // "--set k=v" / "erase k", in order
 };
 
 }  // namespace nf

@@ -607,6 +607,24 @@ TEST_F(LoadTest, MissingDirectoryAndHugeFiles) {
 }
 
 // ---------------------------------------------------------------- --set overrides
+// The scene as run goes into run.h5: the file's text untouched, or the changed document.
+TEST(Override, EffectiveTextIsTheSceneAsRun) {
+  const std::string text = "# a comment\n[solver]\ndt = 1e-5\n[[phase]]\nname = \"eq\"\n";
+  SceneDoc d = doc(text);
+  EXPECT_EQ(d.effective_text(), d.text());
+  EXPECT_FALSE(d.erase("solver.nothing"));  // nothing erased, nothing to list
+  EXPECT_EQ(d.effective_text(), d.text());
+  d.apply_override("solver.dt=2e-5");
+  EXPECT_TRUE(d.erase("phase"));
+  const std::string eff = d.effective_text();
+  EXPECT_NE(eff.find("#   --set solver.dt=2e-5\n#   erase phase\n"), std::string::npos) << eff;
+  SceneDoc again = SceneDoc::parse(eff, "again.toml");
+  Diagnostics diag;
+  Table root = again.root(&diag);
+  EXPECT_DOUBLE_EQ(root.table("solver").number("dt", 0), 2e-5);
+  EXPECT_FALSE(root.has("phase"));
+}
+
 // value_text: what certify copies from a scene's phases into its [test] table.
 TEST(Override, ValueTextRoundTripsThroughApplyOverride) {
   SceneDoc d = doc(
