@@ -479,6 +479,39 @@ nlohmann::json phase_measures(const Model& m, const State& s) {
   return measures_of(m, s.post.phase_max_compression);
 }
 
+double kinetic(const Model& m, const State& s) {
+  const PostState& ps = s.post;
+  double k = 0;
+  for (int p = 0; p < m.posts.size(); ++p)
+    if (m.posts.base[p] != PostBase::kFixed)
+      k += 0.5 * ps.w[p].dot(ps.L[p]) + 0.5 * ps.mass[p] * ps.v[p].squaredNorm();
+  return k;
+}
+
+double residual_force(const Model& m, const State& s, double alpha) {
+  const Posts& P = m.posts;
+  const PostState& ps = s.post;
+  double r = 0;
+  for (int p = 0; p < P.size(); ++p) {
+    if (P.base[p] == PostBase::kFixed) continue;
+    r = std::max(r, (ps.torque[p] + alpha * ps.L[p]).norm() / P.length[p]);
+    if (P.base[p] == PostBase::kFree) r = std::max(r, (ps.force[p] + alpha * ps.mass[p] * ps.v[p]).norm());
+  }
+  return r;
+}
+
+void stop(const Model& m, State& s) {
+  const Posts& P = m.posts;
+  PostState& ps = s.post;
+  for (int p = 0; p < P.size(); ++p) {
+    ps.v[p].setZero();
+    ps.L[p].setZero();
+    ps.w[p].setZero();
+    const int a0 = P.first_att[p], a1 = a0 + P.n_att[p];
+    for (int k = a0; k < a1; ++k) s.v[P.att_node[k]].setZero();
+  }
+}
+
 void begin_phase(State& s) {
   std::fill(s.post.phase_max_compression.begin(), s.post.phase_max_compression.end(), 0.0);
 }

@@ -36,4 +36,13 @@ nlohmann::json phase_measures(const Model& m, const State& s);
 // Resets the per-phase maximum (call when a phase starts).
 void begin_phase(State& s);
 
+// Kinetic damping (dynamic relaxation): the posts' kinetic energy [J], attached nodes
+// included, and stop() that brings every post and its attached nodes to rest.
+double kinetic(const Model& m, const State& s);
+// The posts' static out-of-balance load [N] for an equilibrium's residual: the largest over
+// the moving posts of |torque about the pivot| / length (and |force| for a free post), with
+// the mass damping (coefficient alpha [1/s]) taken back out. Needs a force evaluation.
+double residual_force(const Model& m, const State& s, double alpha);
+void stop(const Model& m, State& s);
+
 }  // namespace nf::post

@@ -277,19 +277,20 @@ RunResult run(const Model& m, const RunOptions& opt) {
       step(m, s, opt.profile);
       ++total_steps;
       if (p.kinetic_damping) {
-        // Dynamic relaxation: at a peak of the kinetic energy every velocity is zeroed.
-        // Free nodes only: a post's attached nodes move with the post, whose own motion
-        // the post model damps (zeroing their velocities would book energy never removed).
+        // Dynamic relaxation: at a peak of the kinetic energy every velocity is zeroed:
+        // free nodes, boulders, and the posts as rigid bodies (with their attached nodes).
         double ke = 0;
         for (int n = 0; n < m.nodes.size(); ++n)
           if (s.inv_mass[n] > 0) ke += m.nodes.mass[n] * s.v[n].squaredNorm();
         for (int b = 0; b < m.bodies.size(); ++b)
           if (s.active[b]) ke += m.bodies.mass[b] * s.bv[b].squaredNorm() + s.bL[b].dot(s.bw[b]);
         ke *= 0.5;
+        if (m.posts.size() > 0) ke += post::kinetic(m, s);
         if (ke < ke_prev) {
           for (int n = 0; n < m.nodes.size(); ++n)
             if (s.inv_mass[n] > 0) s.v[n].setZero();
           for (int b = 0; b < m.bodies.size(); ++b) s.bv[b].setZero(), s.bL[b].setZero(), s.bw[b].setZero();
+          if (m.posts.size() > 0) post::stop(m, s);
           s.energy.damping += ke;
           ke = 0;
         }
@@ -328,6 +329,8 @@ RunResult run(const Model& m, const RunOptions& opt) {
           for (int n = 0; n < m.nodes.size(); ++n)
             if (s.inv_mass[n] > 0)
               fmax = std::max(fmax, (s.f[n] + s.damping * m.nodes.mass[n] * s.v[n]).norm());
+          // A post still turning is no equilibrium either (its nodes are not free nodes).
+          if (m.posts.size() > 0) fmax = std::max(fmax, post::residual_force(m, s, m.has(kDamping) ? s.damping : 0.0));
           residual = fmax / wmax;
           if (residual < p.residual_tol) {
             ++i;

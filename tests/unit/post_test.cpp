@@ -231,6 +231,23 @@ TEST(Post, StaticCompressionOfAGuyedPost) {
 }
 
 // 4. A slender post loaded beyond P_cr is flagged; a stout one is not.
+// Kinetic damping alone (no mass damping) settles the guyed post: the post's own momentum
+// is zeroed at each kinetic peak with the nodes', and the ledger books exactly that.
+TEST(Post, KineticDampingStopsThePostToo) {
+  const Model m = model_from(guyed_scene(20e3, "hinged", 0.002, 0, 2.0) + "kinetic_damping = true\nresidual_tol = 1e-5\n");
+  RunResult r = run(m, RunOptions{});
+  ASSERT_TRUE(r.completed) << r.message;
+  const State& s = r.state;
+  const nlohmann::json& ph = r.summary["phases"][0];
+  std::printf("[post] kinetic damping only: settled at t = %.4f s (bound 2 s), residual %.3e, balance %.3e\n",
+              ph["t_end"].get<double>(), ph.value("residual_rel", -1.0),
+              r.summary["energy"]["balance_error_rel"].get<double>());
+  EXPECT_LT(ph["t_end"].get<double>(), 1.999);  // ended on its residual
+  const double cf = closed_form_compression(m, s, 0);
+  EXPECT_NEAR(s.post.base_compression[0] / cf, 1.0, 1e-3);
+  EXPECT_LT(std::abs(r.summary["energy"]["balance_error_rel"].get<double>()), 1e-6);
+}
+
 TEST(Post, CompressionAboveTheEulerLoadIsFlagged) {
   const Tube slender{2.75, 0.03, 0.002};  // P_cr about 4.5 kN
   for (const auto& [tb, expect_buckling] : {std::pair{slender, true}, std::pair{kBarrierA, false}}) {
