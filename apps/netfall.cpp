@@ -56,9 +56,9 @@ int cmd_run(const std::string& scene, std::string out, const std::vector<std::st
   }
   const auto& j = r.summary;
   if (profile && j.contains("profile")) {
-    std::fprintf(stderr, "stage        share   seconds\n");
+    std::fprintf(stderr, "stage          share   seconds\n");
     for (auto it = j["profile"].begin(); it != j["profile"].end(); ++it)
-      std::fprintf(stderr, "%-12s %5.1f%%  %.3f\n", it.key().c_str(), 100 * it.value()["share"].get<double>(),
+      std::fprintf(stderr, "%-14s %5.1f%%  %.3f\n", it.key().c_str(), 100 * it.value()["share"].get<double>(),
                    it.value()["seconds"].get<double>());
   }
   if (r.unstable) {

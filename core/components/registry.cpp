@@ -42,12 +42,17 @@ void collect_kernels(Model& m) {
   m.kick_kernels.clear();
   m.drift_kernels.clear();
   m.gather_kernels.clear();
+  m.force_kernel_kind.clear();
+  m.gather_kernel_kind.clear();
+  int kind = -1;
   for (const ComponentKind& k : component_kinds()) {
+    // StageStats::kind_seconds has room for 32 kinds.
+    if (++kind >= 32) throw std::logic_error("more than 32 component kinds: enlarge StageStats::kind_seconds");
     if (!k.count || k.count(m) == 0) continue;
-    if (k.forces) m.force_kernels.push_back(k.forces);
+    if (k.forces) m.force_kernels.push_back(k.forces), m.force_kernel_kind.push_back(kind);
     if (k.kick) m.kick_kernels.push_back(k.kick);
     if (k.drift) m.drift_kernels.push_back(k.drift);
-    if (k.gather) m.gather_kernels.push_back(k.gather);
+    if (k.gather) m.gather_kernels.push_back(k.gather), m.gather_kernel_kind.push_back(kind);
   }
 }
 

@@ -206,6 +206,9 @@ struct Model {
   // Kernels of the component kinds present, in registry order (one call per kind).
   std::vector<void (*)(const Model&, State&)> force_kernels, drift_kernels, gather_kernels;
   std::vector<void (*)(const Model&, State&, double)> kick_kernels;
+  // Cold, for --profile: the component kind (index in component_kinds()) of each force and
+  // gather kernel.
+  std::vector<int> force_kernel_kind, gather_kernel_kind;
 
   bool has(Effect e) const { return (effects & e) != 0; }
 };

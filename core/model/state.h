@@ -25,6 +25,7 @@ inline constexpr const char* kStageName[kStageCount] = {
 struct StageStats {
   std::array<int64_t, kStageCount> calls{};   // times each stage ran
   std::array<double, kStageCount> seconds{};  // [s] wall time, filled only when profiling
+  std::array<double, 32> kind_seconds{};      // [s] the components stage per component kind (profiling)
 };
 
 // Energy ledger [J]. Potential and kinetic terms are sampled; dissipated terms accumulate.

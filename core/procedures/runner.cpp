@@ -476,12 +476,23 @@ RunResult run(const Model& m, const RunOptions& opt) {
   nlohmann::json calls = nlohmann::json::object();
   for (int st = 0; st < kStageCount; ++st) calls[kStageName[st]] = s.stats.calls[st];
   j["stage_calls"] = calls;
+  if (m.sliding.size() > 0) {
+    // Solver cost of the sliding cables: Newton iterations per cable and step.
+    const double solves = static_cast<double>(s.stats.calls[kStageComponents]) / 2 * m.sliding.size();
+    j["sliding_newton_per_solve"] = solves > 0 ? static_cast<double>(s.slide.newton_iterations) / solves : 0.0;
+  }
   if (opt.profile) {
     double sum = 0;
     for (double x : s.stats.seconds) sum += x;
     nlohmann::json prof = nlohmann::json::object();
     for (int st = 0; st < kStageCount; ++st)
       prof[kStageName[st]] = {{"seconds", s.stats.seconds[st]}, {"share", sum > 0 ? s.stats.seconds[st] / sum : 0}};
+    // The components stage split by kind (force and gather kernels).
+    const auto& kinds = component_kinds();
+    for (size_t k = 0; k < kinds.size() && k < s.stats.kind_seconds.size(); ++k)
+      if (s.stats.kind_seconds[k] > 0)
+        prof[std::string("  ") + kinds[k].name] = {{"seconds", s.stats.kind_seconds[k]},
+                                                   {"share", sum > 0 ? s.stats.kind_seconds[k] / sum : 0}};
     j["profile"] = prof;
   }
   if (out) {

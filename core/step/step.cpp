@@ -84,7 +84,15 @@ void compute_forces(const Model& m, State& s, bool profile) {
     for (int b = 0; b < m.bodies.size(); ++b) s.bt[b].setZero();
   });
   run_stage(s, kStageComponents, profile, [&] {
-    for (auto* fn : m.force_kernels) fn(m, s);
+    if (!profile) {
+      for (auto* fn : m.force_kernels) fn(m, s);
+      return;
+    }
+    for (size_t k = 0; k < m.force_kernels.size(); ++k) {
+      const auto t0 = Clock::now();
+      m.force_kernels[k](m, s);
+      s.stats.kind_seconds[m.force_kernel_kind[k]] += std::chrono::duration<double>(Clock::now() - t0).count();
+    }
   });
   if (m.has(kContact)) run_stage(s, kStageContact, profile, [&] { contact::boulder_stage(m, s); });
   if (m.has(kGround)) run_stage(s, kStageGround, profile, [&] { contact::ground_stage(m, s); });
@@ -109,7 +117,15 @@ void compute_forces(const Model& m, State& s, bool profile) {
   // Kinds with their own degrees of freedom collect the forces on their attached nodes.
   if (!m.gather_kernels.empty())
     run_stage(s, kStageComponents, profile, [&] {
-      for (auto* fn : m.gather_kernels) fn(m, s);
+      if (!profile) {
+        for (auto* fn : m.gather_kernels) fn(m, s);
+        return;
+      }
+      for (size_t k = 0; k < m.gather_kernels.size(); ++k) {
+        const auto t0 = Clock::now();
+        m.gather_kernels[k](m, s);
+        s.stats.kind_seconds[m.gather_kernel_kind[k]] += std::chrono::duration<double>(Clock::now() - t0).count();
+      }
     });
   if (m.anchors.size() > 0) run_stage(s, kStageAnchors, profile, [&] { anchor::stage(m, s); });
 }

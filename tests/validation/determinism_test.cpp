@@ -38,6 +38,14 @@ TEST(Determinism, ContactWithFrictionIsBitIdentical) {
   EXPECT_EQ(ha, state_hash(b.state));
   EXPECT_EQ(ha, state_hash(c.state));
   EXPECT_EQ(ha, state_hash(d.state));
+  // The profile splits the components stage by kind: the grid's bars are all of it here.
+  const nlohmann::json& pj = d.summary["profile"];
+  ASSERT_TRUE(pj.contains("  cable")) << pj.dump();  // a grid is built of cable bars
+  double kinds = 0;
+  for (auto it = pj.begin(); it != pj.end(); ++it)
+    if (it.key().rfind("  ", 0) == 0) kinds += it.value()["seconds"].get<double>();
+  EXPECT_GT(kinds, 0.0);
+  EXPECT_LE(kinds, pj["components"]["seconds"].get<double>());
   // Bit-identical, not merely close: compare the raw numbers too.
   EXPECT_EQ(a.state.bx[0], b.state.bx[0]);
   EXPECT_EQ(a.state.bv[0], b.state.bv[0]);
