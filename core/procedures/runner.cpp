@@ -267,6 +267,8 @@ RunResult run(const Model& m, const RunOptions& opt) {
     Vec3 x_contact = Vec3::Zero();
     double ke_prev = 0;  // kinetic damping: the last step's kinetic energy [J]
     if (m.posts.size() > 0) post::begin_phase(s);
+    // What the run's initial force evaluation broke counts for the first phase.
+    const int clips_before = m.clips.size() > 0 && k > 0 ? s.clip.n_broken : 0;
     const std::vector<double> plastic_start = s.dissipator.plastic;
     if (opt.progress) opt.progress->phase_start(p, k, static_cast<int>(m.phases.size()));
     const auto phase_wall0 = Clock::now();
@@ -409,6 +411,16 @@ RunResult run(const Model& m, const RunOptions& opt) {
       pj["ring_peak_tension_N"] = s.ring.peak_phase;
       pj["ring_ultimate_N"] = num(ult);
       pj["rings_broken"] = s.ring.n_broken;
+    }
+    if (m.clips.size() > 0) {
+      // Clips: broken so far (cumulative, like rings), and the ones this phase broke.
+      pj["clips_broken"] = s.clip.n_broken;
+      pj["clips_broken_phase"] = s.clip.n_broken - clips_before;
+      nlohmann::json br = nlohmann::json::array();
+      for (int c = 0; c < m.clips.size(); ++c)
+        if (s.clip.broken[c] && (s.clip.broken_t[c] > t_start || (k == 0 && s.clip.broken_t[c] >= t_start)))
+          br.push_back({{"name", m.clips.name[c]}, {"t_s", s.clip.broken_t[c]}, {"peak_N", s.clip.peak[c]}});
+      pj["clips_broken_list"] = br;
     }
     // Dissipators: elongation (plastic, cumulative) by name, and the details.
     nlohmann::json dev = nlohmann::json::object(), dev_detail = nlohmann::json::object();

@@ -231,5 +231,25 @@ TEST(Clip, DynamicBreakKeepsTheLedgerClosed) {
   EXPECT_LT(err, 5e-3);
 }
 
+// summary.json per phase: clips broken so far, in the phase, and which (for the dossier's
+// "no rupture of connecting components" check). Phase 1 breaks the clip, phase 2 breaks none.
+TEST(Clip, SummaryListsTheClipsEachPhaseBroke) {
+  Model m = build(two_points(1e6, 9000.0) + "[[phase]]\nname = \"q\"\nduration = 0.01\n");
+  // "b" starts past the break stretch (9 mm): the clip breaks at once, in the first phase.
+  m.nodes.x0[1] = Vec3(1.0 + 9000.0 / 1e6 + 1e-3, 0, 0);
+  const RunResult r = run(m, RunOptions{});
+  ASSERT_TRUE(r.completed) << r.message;
+  const auto& ph = r.summary["phases"];
+  ASSERT_EQ(ph.size(), 2u);
+  EXPECT_EQ(ph[0]["clips_broken"].get<int>(), 1);
+  EXPECT_EQ(ph[0]["clips_broken_phase"].get<int>(), 1);
+  ASSERT_EQ(ph[0]["clips_broken_list"].size(), 1u);
+  EXPECT_EQ(ph[0]["clips_broken_list"][0]["name"].get<std::string>(), "c");
+  EXPECT_GT(ph[0]["clips_broken_list"][0]["peak_N"].get<double>(), 9000.0);
+  EXPECT_EQ(ph[1]["clips_broken"].get<int>(), 1);
+  EXPECT_EQ(ph[1]["clips_broken_phase"].get<int>(), 0);
+  EXPECT_TRUE(ph[1]["clips_broken_list"].empty());
+}
+
 }  // namespace
 }  // namespace nf
