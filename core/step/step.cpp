@@ -24,6 +24,20 @@ inline void run_stage(State& s, Stage st, bool profile, F&& fn) {
   s.stats.seconds[st] += std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
+// Runs a list of component kernels; when profiling, times each one against its kind.
+inline void run_kernels(const Model& m, State& s, bool profile,
+                        const std::vector<void (*)(const Model&, State&)>& fns, const std::vector<int>& kinds) {
+  if (!profile) {
+    for (auto* fn : fns) fn(m, s);
+    return;
+  }
+  for (size_t k = 0; k < fns.size(); ++k) {
+    const auto t0 = Clock::now();
+    fns[k](m, s);
+    s.stats.kind_seconds[kinds[k]] += std::chrono::duration<double>(Clock::now() - t0).count();
+  }
+}
+
 inline void body_omega(const Model& m, State& s) {
   for (int b = 0; b < m.bodies.size(); ++b) {
     const Mat3 R = s.bq[b].toRotationMatrix();
@@ -83,17 +97,7 @@ void compute_forces(const Model& m, State& s, bool profile) {
     }
     for (int b = 0; b < m.bodies.size(); ++b) s.bt[b].setZero();
   });
-  run_stage(s, kStageComponents, profile, [&] {
-    if (!profile) {
-      for (auto* fn : m.force_kernels) fn(m, s);
-      return;
-    }
-    for (size_t k = 0; k < m.force_kernels.size(); ++k) {
-      const auto t0 = Clock::now();
-      m.force_kernels[k](m, s);
-      s.stats.kind_seconds[m.force_kernel_kind[k]] += std::chrono::duration<double>(Clock::now() - t0).count();
-    }
-  });
+  run_stage(s, kStageComponents, profile, [&] { run_kernels(m, s, profile, m.force_kernels, m.force_kernel_kind); });
   if (m.has(kContact)) run_stage(s, kStageContact, profile, [&] { contact::boulder_stage(m, s); });
   if (m.has(kGround)) run_stage(s, kStageGround, profile, [&] { contact::ground_stage(m, s); });
   if (m.has(kDamping) && s.damping > 0)
@@ -116,17 +120,7 @@ void compute_forces(const Model& m, State& s, bool profile) {
     });
   // Kinds with their own degrees of freedom collect the forces on their attached nodes.
   if (!m.gather_kernels.empty())
-    run_stage(s, kStageComponents, profile, [&] {
-      if (!profile) {
-        for (auto* fn : m.gather_kernels) fn(m, s);
-        return;
-      }
-      for (size_t k = 0; k < m.gather_kernels.size(); ++k) {
-        const auto t0 = Clock::now();
-        m.gather_kernels[k](m, s);
-        s.stats.kind_seconds[m.gather_kernel_kind[k]] += std::chrono::duration<double>(Clock::now() - t0).count();
-      }
-    });
+    run_stage(s, kStageComponents, profile, [&] { run_kernels(m, s, profile, m.gather_kernels, m.gather_kernel_kind); });
   if (m.anchors.size() > 0) run_stage(s, kStageAnchors, profile, [&] { anchor::stage(m, s); });
 }
 
