@@ -16,6 +16,7 @@
 // slack) is scaled back towards sticking (the energy safeguard in solve()).
 #include "components/sliding_cable.h"
 
+#include <cstdlib>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -167,7 +168,8 @@ double solve(const Model& m, State& s, int c) {
     const Vec3 d = s.x[sc.n1[k]] - s.x[sc.n0[k]];
     len[k] = d.norm();
     st.dir[k] = len[k] > 0 ? Vec3(d / len[k]) : Vec3(Vec3::Zero());
-    sig[k] = 0;
+    // Warm start: a point that slipped last step starts from last step's flow.
+    if (k == f || !(slip[k] == 1 || slip[k] == -1)) sig[k] = 0;
   }
   for (int k = f + 1; k < e; ++k) {
     const double mu = sc.mu[k];
@@ -371,6 +373,19 @@ double solve(const Model& m, State& s, int c) {
       work += 0.5 * (f0 + f1).dot(dt * (s.v[b] - s.v[a]));
     }
     released = work - (e1 - e0);
+  }
+  if (moved) {
+    // Honesty check of the solve: how far the committed state is from the capstan law.
+    double v = 0;
+    for (int k = f + 1; k < e; ++k) {
+      if (sc.mu[k] < 0) continue;
+      const double tl = tension(k - 1, rest_of(k - 1)), th = tension(k, rest_of(k));
+      v = std::max(v, std::max(th - ex[k] * tl, tl - ex[k] * th));
+    }
+    const double rel = tmax > 0 ? v / tmax : 0;
+    ++st.solves;
+    if (rel > 1e-3) ++st.unconverged;
+    st.worst_violation = std::max(st.worst_violation, rel);
   }
   // Commit: new unstretched lengths and forces.
   for (int k = f; k < e; ++k) {

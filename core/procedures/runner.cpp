@@ -484,15 +484,24 @@ RunResult run(const Model& m, const RunOptions& opt) {
     else if (s.dissipator.plastic[d] >= m.dissipators.stroke[d])
       warnings.push_back("dissipator '" + m.dissipators.name[d] + "': end of stroke reached (blockage)");
   }
-  j["warnings"] = warnings;
-  nlohmann::json calls = nlohmann::json::object();
-  for (int st = 0; st < kStageCount; ++st) calls[kStageName[st]] = s.stats.calls[st];
-  j["stage_calls"] = calls;
   if (m.sliding.size() > 0) {
     // Solver cost of the sliding cables: Newton iterations per cable and step.
     const double solves = static_cast<double>(s.stats.calls[kStageComponents]) / 2 * m.sliding.size();
     j["sliding_newton_per_solve"] = solves > 0 ? static_cast<double>(s.slide.newton_iterations) / solves : 0.0;
+    // Solves that moved material but left the capstan law violated (> 1e-3 of the peak
+    // tension): the solver's known weakness, reported rather than hidden.
+    j["sliding_solves"] = s.slide.solves;
+    j["sliding_unconverged"] = s.slide.unconverged;
+    j["sliding_worst_violation"] = s.slide.worst_violation;
+    if (s.slide.solves > 0 && s.slide.unconverged > s.slide.solves / 100)
+      warnings.push_back("sliding cables: " + std::to_string(s.slide.unconverged) + " of " +
+                         std::to_string(s.slide.solves) + " solves ended with the capstan law violated by more than 0.1 % of the peak tension (worst " +
+                         std::to_string(s.slide.worst_violation) + ")");
   }
+  j["warnings"] = warnings;
+  nlohmann::json calls = nlohmann::json::object();
+  for (int st = 0; st < kStageCount; ++st) calls[kStageName[st]] = s.stats.calls[st];
+  j["stage_calls"] = calls;
   if (opt.profile) {
     double sum = 0;
     for (double x : s.stats.seconds) sum += x;

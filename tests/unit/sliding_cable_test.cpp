@@ -72,6 +72,7 @@ struct AtwoodResult {
   double drift;        // [m] largest movement of A after 0.1 s
   double length_drift; // relative change of the total unstretched length
   double balance;      // energy balance error, relative
+  int64_t solves = 0, unconverged = 0;  // solves that moved material; those left off the law
 };
 
 AtwoodResult run_atwood(const Atwood& a, double duration) {
@@ -114,7 +115,7 @@ AtwoodResult run_atwood(const Atwood& a, double duration) {
   double total = 0;
   for (double l : s.slide.rest) total += l;
   return {-2 * c[2], tb > 0 ? ta / tb : 0, max_disp, s.slide.slipped[1] - slipped_01, drift,
-          std::abs(total - total0) / total0, scale > 0 ? emax / scale : 0};
+          std::abs(total - total0) / total0, scale > 0 ? emax / scale : 0, s.slide.solves, s.slide.unconverged};
 }
 
 const std::vector<std::array<double, 3>> kTwoCorners = {{-0.05, 0, 0}, {0.05, 0, 0}};  // wrap pi
@@ -139,6 +140,9 @@ TEST(SlidingCable, CapstanAtwoodAccelerationAndTensionRatio) {
       EXPECT_NEAR(r.accel, expect, 0.01 * expect);  // 1 %: the tolerance
       EXPECT_NEAR(r.ratio, E, 0.01 * E);
       EXPECT_LT(r.balance, 5e-3);  // friction work enters the ledger
+      // Every solve that moved material ended on the capstan law (the run's own check).
+      EXPECT_GT(r.solves, 0);
+      EXPECT_EQ(r.unconverged, 0);
     }
 }
 
