@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <memory>
 
@@ -493,10 +494,15 @@ RunResult run(const Model& m, const RunOptions& opt) {
     j["sliding_solves"] = s.slide.solves;
     j["sliding_unconverged"] = s.slide.unconverged;
     j["sliding_worst_violation"] = s.slide.worst_violation;
-    if (s.slide.solves > 0 && s.slide.unconverged > s.slide.solves / 100)
-      warnings.push_back("sliding cables: " + std::to_string(s.slide.unconverged) + " of " +
-                         std::to_string(s.slide.solves) + " solves ended with the capstan law violated by more than 0.1 % of the peak tension (worst " +
-                         std::to_string(s.slide.worst_violation) + ")");
+    if (s.slide.solves > 0 && s.slide.unconverged > s.slide.solves / 100) {
+      char buf[256];
+      std::snprintf(buf, sizeof buf,
+                    "sliding cables: %lld of %lld solves that moved material ended with the capstan law "
+                    "violated by more than 0.1 %% of the cable's peak tension (worst %.3g times it)",
+                    static_cast<long long>(s.slide.unconverged), static_cast<long long>(s.slide.solves),
+                    s.slide.worst_violation);
+      warnings.push_back(buf);
+    }
   }
   j["warnings"] = warnings;
   nlohmann::json calls = nlohmann::json::object();
