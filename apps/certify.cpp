@@ -160,6 +160,7 @@ int cmd_certify(const std::string& scene, const std::string& test, double energy
     keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
     viz::RenderOptions vo;
     vo.frames = keys;
+    vo.view = "side";  // along the barrier: the elongation and the pocket read at a glance
     const viz::RenderResult vr = viz::render_run(out, vo);
     if (movie) {
       viz::RenderOptions mo;
