@@ -210,6 +210,7 @@ RunResult run(const Model& m, const RunOptions& opt) {
   std::vector<Vec3> x_pretest = s.x;
   double h_nominal = measures::barrier_height(m, s.x, dir_imp);
   bool launched = false;
+  std::vector<std::string> run_warnings;         // said during the run, for summary.json
   double wmax = 0;  // [N] largest node weight, the residual's scale
   for (int i = 0; i < m.nodes.size(); ++i) wmax = std::max(wmax, m.nodes.mass[i] * m.gravity.norm());
 
@@ -225,22 +226,23 @@ RunResult run(const Model& m, const RunOptions& opt) {
     }
     // Procedure actions: boulders taken out, a boulder launched. The energy they bring or
     // take is booked as external so the barrier's balance stays closed.
+    const int nprim = m.contact_set.segments() + static_cast<int>(m.contact_set.lone_node.size());
+    auto park = [&](int b, bool on) {
+      s.active[b] = on;
+      std::fill_n(s.contact_on.begin() + static_cast<size_t>(b) * nprim, nprim, 0);
+      std::fill_n(s.contact_u.begin() + static_cast<size_t>(b) * nprim, nprim, Vec3::Zero());
+    };
+    auto take_out = [&](int b) {
+      park(b, false);
+      s.bx[b] = m.bodies.x0[b];
+      s.bv[b].setZero();
+      s.bL[b].setZero();
+      s.bw[b].setZero();
+    };
     if (!p.remove.empty() || p.boulder >= 0) {
       sample_energy(m, s);
       const double e_before = s.energy.total();
-      const int nprim = m.contact_set.segments() + static_cast<int>(m.contact_set.lone_node.size());
-      auto park = [&](int b, bool on) {
-        s.active[b] = on;
-        std::fill_n(s.contact_on.begin() + static_cast<size_t>(b) * nprim, nprim, 0);
-        std::fill_n(s.contact_u.begin() + static_cast<size_t>(b) * nprim, nprim, Vec3::Zero());
-      };
-      for (int b : p.remove) {
-        park(b, false);
-        s.bx[b] = m.bodies.x0[b];
-        s.bv[b].setZero();
-        s.bL[b].setZero();
-        s.bw[b].setZero();
-      }
+      for (int b : p.remove) take_out(b);
       if (p.boulder >= 0) {
         const int b = p.boulder;
         park(b, true);
@@ -267,6 +269,8 @@ RunResult run(const Model& m, const RunOptions& opt) {
     double t_contact = -1, t_braked = -1, travel = 0;
     Vec3 x_contact = Vec3::Zero();
     double ke_prev = 0;  // kinetic damping: the last step's kinetic energy [J]
+    bool passed_out = false;  // a boulder went through the net and was taken out this phase
+    double v_out = 0;         // [m/s] its speed then
     if (m.posts.size() > 0) post::begin_phase(s);
     // What the run's initial force evaluation broke counts for the first phase.
     const int clips_before = m.clips.size() > 0 && k > 0 ? s.clip.n_broken : 0;
@@ -319,6 +323,28 @@ RunResult run(const Model& m, const RunOptions& opt) {
         if (defl > max_defl) max_defl = defl, t_max_defl = s.t;
         max_defl_phase = std::max(max_defl_phase, measures::max_deflection(s.x, x_start, dir_imp));
         if (p.type == PhaseType::kImpact) min_height = std::min(min_height, measures::barrier_height(m, s.x, dir_imp));
+        if (p.type == PhaseType::kEquilibrium && m.bodies.size() > 0) {
+          // A block that went through the net falls on for the rest of the hold: nothing
+          // to settle, and seconds of steps. It is taken out (its energy booked as
+          // external, like a removal) and the run says so.
+          double far = -kInf;
+          for (int n = 0; n < m.nodes.size(); ++n) far = std::max(far, s.x[n].dot(dir_imp));
+          for (int b = 0; b < m.bodies.size(); ++b) {
+            if (!s.active[b] || s.bx[b].dot(dir_imp) - m.bodies.shape[b].bound_radius <= far + 1.0) continue;
+            sample_energy(m, s);
+            const double e_before = s.energy.total();
+            passed_out = true;
+            v_out = std::max(v_out, s.bv[b].norm());
+            take_out(b);
+            compute_forces(m, s, opt.profile);
+            sample_energy(m, s);
+            s.energy.external += s.energy.total() - e_before;
+            char buf[200];
+            std::snprintf(buf, sizeof buf, "boulder '%s' went through the net; taken out of the scene at t = %.4f s (%s)",
+                          m.bodies.name[b].c_str(), s.t, p.name.c_str());
+            run_warnings.push_back(buf);
+          }
+        }
         if (out) out->append_frame(s);
         if (!watch()) {
           stop = true;
@@ -402,6 +428,7 @@ RunResult run(const Model& m, const RunOptions& opt) {
       vb = std::max(vb, s.bv[b].norm());
       passed = passed || s.bx[b].dot(dir_imp) - m.bodies.shape[b].bound_radius > far;
     }
+    if (passed_out) any = true, passed = true, vb = std::max(vb, v_out);
     pj["boulder_stopped"] = any ? nlohmann::json(vb < 0.5 && !passed) : nlohmann::json(nullptr);  // [m/s]
     pj["boulder_speed_m_s"] = any ? nlohmann::json(vb) : nlohmann::json(nullptr);
     pj["boulder_passed"] = any ? nlohmann::json(passed) : nlohmann::json(nullptr);
@@ -471,6 +498,7 @@ RunResult run(const Model& m, const RunOptions& opt) {
   j["phases"] = phases;
   // Where the physics left the components' range, in words.
   nlohmann::json warnings = nlohmann::json::array();
+  for (const std::string& w : run_warnings) warnings.push_back(w);
   if (m.posts.size() > 0) {
     j["posts"] = post::measures(m, s);
     for (auto it = j["posts"].begin(); it != j["posts"].end(); ++it)
