@@ -24,6 +24,13 @@ foreach(src ${validation_tests})
   netfall_test(${n} ${src} LABELS validation)
 endforeach()
 
+# Hard cases: impacts at the edge of the model's range (label `hard`, run in CI).
+file(GLOB hard_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/hard/*_test.cpp)
+foreach(src ${hard_tests})
+  get_filename_component(n ${src} NAME_WE)
+  netfall_test(${n} ${src} LABELS hard TIMEOUT 600)
+endforeach()
+
 if(NETFALL_BENCH)
   find_package(benchmark QUIET)
   if(benchmark_FOUND)

@@ -1014,9 +1014,21 @@ bool SceneDoc::erase(const std::string& path) {
       return true;
     }
     toml::node* n = t->get(key);
+    start = dot + 1;
+    // An array of tables is indexed by the next segment: "phase.1.target".
+    if (n && n->is_array()) {
+      const size_t dot2 = path.find('.', start);
+      if (dot2 == std::string::npos) return false;
+      const std::string idx = path.substr(start, dot2 - start);
+      char* end = nullptr;
+      const unsigned long i = std::strtoul(idx.c_str(), &end, 10);
+      toml::array* a = n->as_array();
+      if (idx.empty() || *end != 0 || i >= a->size()) return false;
+      n = a->get(i);
+      start = dot2 + 1;
+    }
     if (!n || !n->is_table()) return false;
     t = n->as_table();
-    start = dot + 1;
   }
 }
 

@@ -121,7 +121,8 @@ class SceneDoc {
   // Errors (bad syntax, path through a non-table, index out of range) are SceneErrors
   // whose messages start with "--set key=value:".
   void apply_override(const std::string& assignment);
-  // Removes a key given by a dotted path of tables ("test.speed"); false when absent.
+  // Removes a key given by a dotted path ("test.speed", "phase.1.target": array indices
+  // allowed); false when absent.
   bool erase(const std::string& path);
   // The TOML text of the value at a dotted path ("phase.1.target": array indices allowed),
   // ready for apply_override; empty when there is no such value.

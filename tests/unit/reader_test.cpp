@@ -613,11 +613,14 @@ TEST(Override, EffectiveTextIsTheSceneAsRun) {
   SceneDoc d = doc(text);
   EXPECT_EQ(d.effective_text(), d.text());
   EXPECT_FALSE(d.erase("solver.nothing"));  // nothing erased, nothing to list
+  EXPECT_FALSE(d.erase("phase.1.name"));     // index out of range
+  EXPECT_FALSE(d.erase("phase.x.name"));     // not an index
   EXPECT_EQ(d.effective_text(), d.text());
   d.apply_override("solver.dt=2e-5");
+  EXPECT_TRUE(d.erase("phase.0.name"));  // into an array of tables
   EXPECT_TRUE(d.erase("phase"));
   const std::string eff = d.effective_text();
-  EXPECT_NE(eff.find("#   --set solver.dt=2e-5\n#   erase phase\n"), std::string::npos) << eff;
+  EXPECT_NE(eff.find("#   --set solver.dt=2e-5\n#   erase phase.0.name\n#   erase phase\n"), std::string::npos) << eff;
   SceneDoc again = SceneDoc::parse(eff, "again.toml");
   Diagnostics diag;
   Table root = again.root(&diag);

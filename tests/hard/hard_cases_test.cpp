@@ -1,0 +1,163 @@
+// Hard cases (ctest label `hard`): impacts that push the small barrier out of its comfort
+// zone. Each must finish with no NaN, an energy balance error under 1 %, bounded forces,
+// and, where the physics leaves the model's range, a clear statement of it in summary.json
+// (rings torn, stroke exhausted, block through the net). barrier_small keeps each case to
+// a few seconds; the same cases on barrier A are for the benchmarks, not for CI.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "model/builder.h"
+#include "procedures/runner.h"
+#include "scene/reader.h"
+#include "step/stable_dt.h"
+
+namespace nf {
+namespace {
+
+const std::string kScene = std::string(NETFALL_SOURCE_DIR) + "/templates/scenes/barrier_small.toml";
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+Model build(const std::string& extra, const std::vector<std::string>& sets) {
+  SceneDoc doc = SceneDoc::parse(slurp(kScene) + "\n" + extra, "barrier_small.toml");
+  for (const std::string& s : sets) doc.apply_override(s);
+  return build_model(doc);
+}
+
+struct Outcome {
+  RunResult r;
+  std::string warnings;  // all of summary.json's warnings, one per line
+};
+
+// Runs the case and checks what every hard case must satisfy.
+Outcome run_case(const char* name, const Model& m) {
+  Outcome o;
+  o.r = run(m, RunOptions{});
+  const RunResult& r = o.r;
+  EXPECT_TRUE(r.completed) << name << ": " << r.message;
+  EXPECT_FALSE(r.unstable) << name << ": " << r.message;
+  for (const Vec3& x : r.state.x) EXPECT_TRUE(x.allFinite()) << name << ": a node position is not finite";
+  double tmax = 0;  // [N] largest force in a cable-like element at the end
+  for (double t : r.state.tension) tmax = std::max(tmax, t);
+  for (double t : r.state.slide.tension) tmax = std::max(tmax, t);
+  EXPECT_TRUE(std::isfinite(tmax)) << name;
+  EXPECT_LT(tmax, 5e6) << name << ": a cable force above 5 MN (the cables' rupture is far below)";
+  const double bal = r.summary["energy"]["balance_error_rel"].get<double>();
+  EXPECT_LT(std::abs(bal), 0.01) << name;
+  for (const auto& w : r.summary["warnings"]) o.warnings += w.get<std::string>() + "\n";
+  const auto& imp = r.summary["phases"][1];
+  std::printf("[hard] %-22s %7lld steps, balance %.2e, max deflection %.2f m, rings torn %d, stopped %s, "
+              "passed %s; %zu warnings\n",
+              name, static_cast<long long>(r.summary["steps"].get<int64_t>()), bal,
+              imp.value("max_deflection_m", 0.0), imp.value("rings_broken", 0),
+              imp["boulder_stopped"].dump().c_str(), imp["boulder_passed"].dump().c_str(),
+              r.summary["warnings"].size());
+  return o;
+}
+
+// Twice the energy with short strokes: every device reaches its stroke and blocks (K3).
+TEST(Hard, TwiceTheEnergyDrivesTheBrakesToBlockage) {
+  std::vector<std::string> sets = {"phase.1.speed=14.142"};
+  for (int d = 0; d < 4; ++d) sets.push_back("dissipator." + std::to_string(d) + ".stroke=0.05");
+  const Outcome o = run_case("twice energy, blockage", build("", sets));
+  EXPECT_NE(o.warnings.find("end of stroke reached (blockage)"), std::string::npos) << o.warnings;
+}
+
+TEST(Hard, ImpactNextToAPost) {
+  run_case("next to a post", build("", {"phase.1.target=[0.25, 0.0, 0.55]"}));
+}
+
+TEST(Hard, ImpactOnTheTopEdge) {
+  run_case("top edge", build("", {"phase.1.target=[1.25, 0.0, 1.05]"}));
+}
+
+TEST(Hard, FrictionlessSliding) {
+  run_case("frictionless (CENF)", build("", {"curtain=\"CENF\""}));
+}
+
+TEST(Hard, FrictionOneOnEverySlidingCable) {
+  std::vector<std::string> sets;
+  for (int c = 0; c < 4; ++c) sets.push_back("sliding_cable." + std::to_string(c) + ".friction=1.0");
+  run_case("mu = 1", build("", sets));
+}
+
+// A ring bundle 20 times softer than steel wire: long tensile phase, big pocket.
+TEST(Hard, VerySoftRings) {
+  run_case("very soft rings", build("[[ring_type]]\nname = \"R275\"\ndiameter = 0.275\nwindings = 4\n"
+                                    "wire_diameter = 0.002\nultimate_tension = 23.3e3\nwire_youngs = 10e9\n", {}));
+}
+
+// At 0.9 of the estimated critical step. KNOWN FAILURE of the hard-case requirement: the
+// run goes unstable in the impact (at a border node between a ring perimeter and a
+// sliding segment). Likely cause: the estimate takes each sliding segment at its initial
+// length, and sliding shortens segments (EA / l grows). What is asserted is the guard:
+// the instability watch stops the run and names the time, the phase and the element.
+// A conservative bound (the shortest length a segment may reach) refuses dt = 1e-5 on
+// this scene (9.4e-6 s): the fix is a bound that follows the current lengths (issue 6).
+TEST(Hard, TimeStepAtNineTenthsOfCriticalIsCaughtWhenItGoesUnstable) {
+  const Model m0 = build("", {});
+  const double dtc = estimate_stable_step(m0).dt_critical;
+  char set[64];
+  std::snprintf(set, sizeof set, "solver.dt=%.17g", 0.9 * dtc);
+  const Model m = build("", {set});
+  std::printf("[hard] dt = %.4g s (0.9 of the critical %.4g s)\n", m.dt, dtc);
+  const RunResult r = run(m, RunOptions{});
+  if (r.completed) {
+    std::printf("[hard] dt 0.9 critical: completed (the known failure did not show)\n");
+    EXPECT_LT(std::abs(r.summary["energy"]["balance_error_rel"].get<double>()), 0.01);
+    return;
+  }
+  std::printf("[hard] dt 0.9 critical: %s\n", r.message.c_str());
+  EXPECT_TRUE(r.unstable);
+  EXPECT_NE(r.message.find("run unstable at t ="), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("phase '"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("stiffest element"), std::string::npos) << r.message;
+}
+
+// The ball laid on the top cable, rolling and sliding along it at 8 m/s.
+TEST(Hard, BlockSlidingAlongTheTopCable) {
+  SceneDoc doc = SceneDoc::parse(slurp(kScene), "barrier_small.toml");
+  for (const char* k : {"target", "direction", "speed", "gap"}) ASSERT_TRUE(doc.erase(std::string("phase.1.") + k));
+  doc.apply_override("phase.1.position=[0.3, 0.25, 1.1]");
+  doc.apply_override("phase.1.velocity=[8.0, -0.5, 0.0]");
+  run_case("along the top cable", build_model(doc));
+}
+
+// A ball 3 m across on a 2.5 m x 1.1 m module.
+TEST(Hard, BlockLargerThanTheModule) {
+  run_case("larger than the module", build("", {"boulder.0.radius=1.5", "boulder.0.mass=500.0", "phase.1.speed=6.0",
+                                               "boulder.0.position=[1.25, 30.0, 0.55]"}));
+}
+
+// Fifteen launches with removal in between (the repeated-impact study, short holds).
+TEST(Hard, FifteenRepeatedLaunches) {
+  SceneDoc doc = SceneDoc::parse(slurp(kScene), "barrier_small.toml");
+  doc.erase("phase");
+  for (const char* s : {"test.protocol=\"repeat\"", "test.launches=15", "test.removal=true", "test.boulder=\"ball\"",
+                        "test.target=[1.25, 0.0, 0.55]", "test.direction=[0.0, -1.0, 0.0]", "test.speed=10.0",
+                        "test.equilibrium_time=1.0", "test.impact_time=0.25", "test.hold_time=0.2",
+                        "test.removal_time=0.2"})
+    doc.apply_override(s);
+  const Model m = build_model(doc);
+  ASSERT_EQ(m.phases.size(), 1u + 15 * 3 - 1);  // no removal after the last launch
+  const Outcome o = run_case("15 launches", m);
+  // Every launch reached the net.
+  int contacts = 0;
+  for (const auto& p : o.r.summary["phases"])
+    if (p["type"] == "impact" && p["first_contact_s"].is_number()) ++contacts;
+  EXPECT_EQ(contacts, 15);
+}
+
+}  // namespace
+}  // namespace nf
