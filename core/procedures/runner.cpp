@@ -112,11 +112,15 @@ std::string culprit(const Model& m, const State& s) {
       std::snprintf(buf, sizeof buf, "fastest node '%s' at %.4g m/s", m.nodes.name[worst].c_str(), vmax);
     }
     out = buf;
+    // Each kind names its stiffest element at the node; several kinds can meet there.
+    std::vector<std::string> el;
     for (const ComponentKind& k : component_kinds())
       if (k.stiffest_at && k.count && k.count(m) > 0) {
         const std::string d = k.stiffest_at(m, worst);
-        if (!d.empty()) out += "; its stiffest element is " + d;
+        if (!d.empty()) el.push_back(d);
       }
+    for (size_t i = 0; i < el.size(); ++i)
+      out += (i == 0 ? (el.size() > 1 ? "; the stiffest elements there: " : "; its stiffest element is ") : ", and ") + el[i];
   }
   for (int b = 0; b < m.bodies.size(); ++b)
     if (!s.bx[b].allFinite() || !s.bv[b].allFinite())

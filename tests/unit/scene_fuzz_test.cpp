@@ -20,6 +20,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -42,6 +43,14 @@ namespace {
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
+
+// [s] CPU time of this thread: the per-mutant budget is about the mutant's own cost, which
+// other processes loading the machine (ctest -j2, CI) must not turn into a failure.
+double cpu_seconds() {
+  timespec ts{};
+  ::clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
 
 const std::string kFile = "mutant.toml";
 constexpr int64_t kMaxSteps = 200;
@@ -658,6 +667,7 @@ Result evaluate(const Case& c) {
   const Mutant& mu = c.mu;
   Result res;
   const auto t0 = Clock::now();
+  const double cpu0 = cpu_seconds();
   const size_t n_lines = static_cast<size_t>(std::count(mu.text.begin(), mu.text.end(), '\n')) + 1;
   double size_factor = 1;  // budget multiplier for big models
   try {
@@ -744,10 +754,12 @@ Result evaluate(const Case& c) {
     res.complaint = "unknown exception";
   }
   res.secs = std::chrono::duration<double>(Clock::now() - t0).count();
-  if (res.out != kFailed && res.secs > kMutantBudgetS * size_factor) {
+  const double cpu = cpu_seconds() - cpu0;
+  if (res.out != kFailed && cpu > kMutantBudgetS * size_factor) {
     res.out = kFailed;
-    res.complaint = "slower than the per-mutant budget (2 s per 100,000 nodes and bars)";
-    res.detail = std::to_string(res.secs) + " s, of which build " + std::to_string(res.build_secs) + " s";
+    res.complaint = "slower than the per-mutant budget (2 s of CPU per 100,000 nodes and bars)";
+    res.detail = std::to_string(cpu) + " s CPU (" + std::to_string(res.secs) + " s wall), of which build " +
+                 std::to_string(res.build_secs) + " s wall";
   }
   return res;
 }
