@@ -123,6 +123,9 @@ TEST(Hard, TimeStepAtNineTenthsOfCriticalIsCaughtWhenItGoesUnstable) {
   EXPECT_NE(r.message.find("run unstable at t ="), std::string::npos) << r.message;
   EXPECT_NE(r.message.find("phase '"), std::string::npos) << r.message;
   EXPECT_NE(r.message.find("stiffest element"), std::string::npos) << r.message;
+  // It was said before the blow-up: a sliding segment slid short enough to take the step
+  // over its bound.
+  EXPECT_NE(r.message.find("earlier warning: sliding cable"), std::string::npos) << r.message;
 }
 
 // The ball laid on the top cable, rolling and sliding along it at 8 m/s.
