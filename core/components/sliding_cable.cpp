@@ -16,7 +16,6 @@
 // slack) is scaled back towards sticking (the energy safeguard in solve()).
 #include "components/sliding_cable.h"
 
-#include <cstdlib>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -304,13 +303,20 @@ double solve(const Model& m, State& s, int c) {
       }
   }
   st.newton_iterations += iters;
+  auto any_moved = [&] {
+    for (int k = f + 1; k < e; ++k)
+      if (sig[k] != 0) return true;
+    return false;
+  };
+  // A cable that moved no material is elastic bars this step: straight to the commit.
+  bool moved = any_moved();
 
   // Bounds. A point made to stick after the Newton solve (wrong slip direction) keeps its
   // neighbours' sigma, which can drain a segment below its minimum, even below zero length
   // (a negative rest length: a huge compression and a blow-up). The step is scaled back
   // towards sigma = 0 (feasible: the lengths the step started with) until every segment
   // keeps at least its minimum.
-  {
+  if (moved) {
     double a = 1;
     for (int k = f; k < e; ++k) {
       const double dl = rest_of(k) - st.rest[k];
@@ -328,11 +334,11 @@ double solve(const Model& m, State& s, int c) {
   // energy from nowhere, and a run that blows up. Such a step is scaled back towards
   // sigma = 0 (stick) until it releases energy.
   double e_old = 0, e_new = 0;
-  for (int k = f; k < e; ++k) {
+  for (int k = f; moved && k < e; ++k) {
     e_old += seg_energy(ea, len[k], st.rest[k]);
     e_new += seg_energy(ea, len[k], rest_of(k));
   }
-  if (e_new > e_old) {
+  if (moved && e_new > e_old) {
     for (int bt = 0; bt < 8 && e_new > e_old; ++bt) {
       for (int k = f + 1; k < e; ++k) sig[k] *= 0.5;
       e_new = 0;
@@ -355,8 +361,7 @@ double solve(const Model& m, State& s, int c) {
   // ledger close to the integrator's order (a step's value can come out negative: the
   // scheme's own error, booked where it arises). Only a step where material moved books
   // anything: a sticking cable is elastic bars.
-  bool moved = false;
-  for (int k = f + 1; k < e; ++k) moved = moved || sig[k] != 0;
+  moved = moved && any_moved();  // the safeguards may have brought it back to sticking
   double released = 0;
   if (moved) {
     const double dt = m.dt;
@@ -373,8 +378,6 @@ double solve(const Model& m, State& s, int c) {
       work += 0.5 * (f0 + f1).dot(dt * (s.v[b] - s.v[a]));
     }
     released = work - (e1 - e0);
-  }
-  if (moved) {
     // Honesty check of the solve: how far the committed state is from the capstan law.
     double v = 0;
     for (int k = f + 1; k < e; ++k) {
@@ -442,6 +445,17 @@ void stiffness(const Model& m, const std::vector<double>& inv_mass, std::vector<
     omega2[sc.n0[k]] += kk * (wi + cross);
     omega2[sc.n1[k]] += kk * (wj + cross);
   }
+}
+
+int shortest_segment(const Model& m, const State& s, int c, double& ratio) {
+  const SlidingCables& sc = m.sliding;
+  int kmin = -1;
+  ratio = 1;
+  for (int k = sc.first[c], e = sc.first[c] + sc.count[c]; k < e; ++k) {
+    const double r = s.slide.rest[k] / sc.rest0[k];
+    if (r < ratio) ratio = r, kmin = k;
+  }
+  return kmin;
 }
 
 std::string stiffest_at(const Model& m, int node) {

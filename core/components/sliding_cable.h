@@ -17,6 +17,10 @@ void forces(const Model& m, State& s);
 void energy(const Model& m, const State& s, Ledger& e);
 void stiffness(const Model& m, const std::vector<double>& inv_mass, std::vector<double>& omega2);
 std::string stiffest_at(const Model& m, int node);
+// Cable c's segment whose unstretched length fell furthest below its initial one, and that
+// ratio l / l0 (ratio 1, index -1 when none is shorter). stiffness() takes initial lengths,
+// so the runner checks the step against this (cold: at the frames).
+int shortest_segment(const Model& m, const State& s, int c, double& ratio);
 
 // Redistributes the material of cable c for the current node positions (the solver the
 // force kernel calls; exposed for tests). Returns the friction work of the step [J].

@@ -14,6 +14,7 @@
 #include "components/dissipator.h"
 #include "components/post.h"
 #include "components/registry.h"
+#include "components/sliding_cable.h"
 #include "netfall/version.h"
 #include "step/energy.h"
 #include "step/step.h"
@@ -86,6 +87,14 @@ struct Watch {
   double e0 = 0, grav0 = 0, scale = 0, max_err = 0;
   double rel() const { return scale > 0 ? max_err / scale : 0; }
 };
+
+// [m] How far the barrier reaches along the impact direction: its most downstream node.
+// A boulder whose hull is beyond it has gone through the net.
+double downstream_extent(const Model& m, const State& s, const Vec3& dir) {
+  double far = -kInf;
+  for (int n = 0; n < m.nodes.size(); ++n) far = std::max(far, s.x[n].dot(dir));
+  return far;
+}
 
 // Names the node that went wrong (non-finite, else fastest) and its stiffest element.
 std::string culprit(const Model& m, const State& s) {
@@ -216,6 +225,7 @@ RunResult run(const Model& m, const RunOptions& opt) {
   bool launched = false;
   std::vector<std::string> run_warnings;         // said during the run, for summary.json
   std::vector<char> warned_short(m.sliding.size(), 0);  // the sliding step warning, once per cable
+  std::vector<std::string> step_warnings;        // those warnings again, for an instability message
   double wmax = 0;  // [N] largest node weight, the residual's scale
   for (int i = 0; i < m.nodes.size(); ++i) wmax = std::max(wmax, m.nodes.mass[i] * m.gravity.norm());
 
@@ -332,8 +342,7 @@ RunResult run(const Model& m, const RunOptions& opt) {
           // A block that went through the net falls on for the rest of the hold: nothing
           // to settle, and seconds of steps. It is taken out (its energy booked as
           // external, like a removal) and the run says so.
-          double far = -kInf;
-          for (int n = 0; n < m.nodes.size(); ++n) far = std::max(far, s.x[n].dot(dir_imp));
+          const double far = downstream_extent(m, s, dir_imp);
           for (int b = 0; b < m.bodies.size(); ++b) {
             if (!s.active[b] || s.bx[b].dot(dir_imp) - m.bodies.shape[b].bound_radius <= far + 1.0) continue;
             sample_energy(m, s);
@@ -357,13 +366,8 @@ RunResult run(const Model& m, const RunOptions& opt) {
           // govern, so the run goes on; if it blows up, this says why). Once per cable.
           for (int c = 0; c < m.sliding.size(); ++c) {
             if (warned_short[c]) continue;
-            int kmin = -1;
             double rmin = 1;
-            const int k0 = m.sliding.first[c], k1 = k0 + m.sliding.count[c];
-            for (int k = k0; k < k1; ++k) {
-              const double r = s.slide.rest[k] / m.sliding.rest0[k];
-              if (r < rmin) rmin = r, kmin = k;
-            }
+            const int kmin = sliding_cable::shortest_segment(m, s, c, rmin);
             if (kmin < 0 || !(m.dt > m.dt_critical * std::sqrt(rmin))) continue;
             warned_short[c] = 1;
             char buf[320];
@@ -374,13 +378,13 @@ RunResult run(const Model& m, const RunOptions& opt) {
                           m.sliding.name[c].c_str(), kmin - m.sliding.first[c], rmin, s.t,
                           m.dt_critical * std::sqrt(rmin), m.dt);
             run_warnings.push_back(buf);
+            step_warnings.push_back(buf);
           }
         }
         if (out) out->append_frame(s);
         if (!watch()) {
           // What the run had already said about its step, with the blow-up's message.
-          for (const std::string& w : run_warnings)
-            if (w.rfind("sliding cable", 0) == 0) r.message += "; earlier warning: " + w;
+          for (const std::string& w : step_warnings) r.message += "; earlier warning: " + w;
           stop = true;
           ++i;
           break;
@@ -454,8 +458,7 @@ RunResult run(const Model& m, const RunOptions& opt) {
     // Boulders in the scene at the phase end: stopped (held by the net), or through it.
     double vb = 0;
     bool any = false, passed = false;
-    double far = -kInf;
-    for (int n = 0; n < m.nodes.size(); ++n) far = std::max(far, s.x[n].dot(dir_imp));
+    const double far = downstream_extent(m, s, dir_imp);
     for (int b = 0; b < m.bodies.size(); ++b) {
       if (!s.active[b]) continue;
       any = true;
@@ -548,8 +551,9 @@ RunResult run(const Model& m, const RunOptions& opt) {
       warnings.push_back("dissipator '" + m.dissipators.name[d] + "': end of stroke reached (blockage)");
   }
   if (m.sliding.size() > 0) {
-    // Solver cost of the sliding cables: Newton iterations per cable and step.
-    const double solves = static_cast<double>(s.stats.calls[kStageComponents]) / 2 * m.sliding.size();
+    // Solver cost of the sliding cables: Newton iterations per cable solve (one solve per
+    // cable and force evaluation; the gravity stage opens every evaluation).
+    const double solves = static_cast<double>(s.stats.calls[kStageGravity]) * m.sliding.size();
     j["sliding_newton_per_solve"] = solves > 0 ? static_cast<double>(s.slide.newton_iterations) / solves : 0.0;
     // Solves that moved material but left the capstan law violated (> 1e-3 of the peak
     // tension): the solver's known weakness, reported rather than hidden.

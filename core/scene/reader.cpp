@@ -967,16 +967,18 @@ Table SceneDoc::root(Diagnostics* diag) const { return Table(tbl_.get(), "", fil
 
 std::string quoted(std::string_view s) { return quote_text(s); }
 
-std::string SceneDoc::value_text(const std::string& path) const {
-  if (!tbl_) return {};
-  const toml::node* n = tbl_.get();
+// The node at a dotted path: table keys, and integer segments indexing arrays
+// ("phase.1.target"); nullptr when any step is missing. Shared by value_text and erase
+// (Node: toml::node or const toml::node).
+template <class Node>
+static Node* node_at(Node* n, const std::string& path) {
   size_t start = 0;
   while (n && start <= path.size()) {
     const size_t dot = path.find('.', start);
     const std::string key = path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
-    if (const toml::table* t = n->as_table()) {
+    if (auto* t = n->as_table()) {
       n = t->get(key);
-    } else if (const toml::array* a = n->as_array()) {
+    } else if (auto* a = n->as_array()) {
       char* end = nullptr;
       const unsigned long i = std::strtoul(key.c_str(), &end, 10);
       n = (!key.empty() && *end == 0 && i < a->size()) ? a->get(i) : nullptr;
@@ -986,6 +988,12 @@ std::string SceneDoc::value_text(const std::string& path) const {
     if (dot == std::string::npos) break;
     start = dot + 1;
   }
+  return n;
+}
+
+std::string SceneDoc::value_text(const std::string& path) const {
+  if (!tbl_) return {};
+  const toml::node* n = node_at<const toml::node>(tbl_.get(), path);
   if (!n || n->is_table() || n->is_array_of_tables()) return {};
   std::ostringstream os;
   n->visit([&](const auto& v) { os << v; });
@@ -1003,33 +1011,14 @@ std::string SceneDoc::effective_text() const {
 
 bool SceneDoc::erase(const std::string& path) {
   if (!tbl_) return false;
-  toml::table* t = tbl_.get();
-  size_t start = 0;
-  for (;;) {
-    const size_t dot = path.find('.', start);
-    const std::string key = path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
-    if (dot == std::string::npos) {
-      if (t->erase(key) == 0) return false;
-      changes_.push_back("erase " + path);
-      return true;
-    }
-    toml::node* n = t->get(key);
-    start = dot + 1;
-    // An array of tables is indexed by the next segment: "phase.1.target".
-    if (n && n->is_array()) {
-      const size_t dot2 = path.find('.', start);
-      if (dot2 == std::string::npos) return false;
-      const std::string idx = path.substr(start, dot2 - start);
-      char* end = nullptr;
-      const unsigned long i = std::strtoul(idx.c_str(), &end, 10);
-      toml::array* a = n->as_array();
-      if (idx.empty() || *end != 0 || i >= a->size()) return false;
-      n = a->get(i);
-      start = dot2 + 1;
-    }
-    if (!n || !n->is_table()) return false;
-    t = n->as_table();
-  }
+  // The last key is erased from the table its parent path names.
+  const size_t dot = path.rfind('.');
+  toml::node* parent = dot == std::string::npos ? tbl_.get() : node_at<toml::node>(tbl_.get(), path.substr(0, dot));
+  toml::table* t = parent ? parent->as_table() : nullptr;
+  if (!t) return false;
+  if (t->erase(dot == std::string::npos ? path : path.substr(dot + 1)) == 0) return false;
+  changes_.push_back("erase " + path);
+  return true;
 }
 
 }  // namespace nf
