@@ -1,5 +1,7 @@
 #include "components/registry.h"
 
+#include <stdexcept>
+
 #include "components/anchor.h"
 #include "components/boulder.h"
 #include "components/cable.h"
