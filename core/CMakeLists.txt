@@ -16,6 +16,7 @@ add_library(netfall_core
   contact/contact.cpp
   step/step.cpp
   step/stable_dt.cpp
+  step/mass_scaling.cpp
   step/energy.cpp
   procedures/runner.cpp
   measures/barrier.cpp

@@ -203,7 +203,7 @@ double solve(const Model& m, State& s, int c) {
   double tmax = 0;
   for (int k = f; k < e; ++k) tmax = std::max(tmax, tension(k, st.rest[k]));
   // [N] relative to the peak tension, floored at the round-off of EA (L - l) / l.
-  const double tol = 1e-10 * tmax + 100 * std::numeric_limits<double>::epsilon() * ea;
+  const double tol = sc.tolerance * tmax + 100 * std::numeric_limits<double>::epsilon() * ea;
   // Warm start from the previous step's slipping points (held ones start free again).
   for (int k = f + 1; k < e; ++k)
     if (slip[k] == 2 || sc.mu[k] < 0) slip[k] = 0;

@@ -20,6 +20,7 @@ struct SlidingCables {
   std::vector<double> rest_min;   // (n_seg) [m] the shortest a segment may become
   std::vector<double> mu;         // (n_seg) [-] friction at point k; < 0: pinned there
   std::vector<int> cable;         // (n_seg) owning cable
+  double tolerance = 1e-10;       // [-] capstan residual accepted, relative to peak tension
   int size() const { return static_cast<int>(name.size()); }
   int segments() const { return static_cast<int>(n0.size()); }
 };

@@ -6,6 +6,7 @@
 #include "components/registry.h"
 #include "contact/contact.h"
 #include "scene/scene.h"
+#include "step/mass_scaling.h"
 #include "step/stable_dt.h"
 
 namespace nf {
@@ -197,6 +198,7 @@ Model build_model(const SceneDoc& doc) {
     diag.throw_if_errors();
   }
 
+  if (opt.mass_scaling_dt > 0) scale_masses(m, opt.mass_scaling_dt);
   const StableStep st = estimate_stable_step(m);
   m.dt_critical = st.dt_critical;
   if (m.dt > st.dt_critical && !opt.allow_dt_above_critical) {

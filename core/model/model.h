@@ -173,6 +173,15 @@ struct Output {
   double force_rate = 10000;       // [Hz] named sensor series
 };
 
+// Selective mass scaling ([solver] mass_scaling_dt): what was added to reach the step.
+struct MassScaling {
+  double target_dt = 0;     // [s] asked for; 0: no scaling
+  double dt_critical = 0;   // [s] estimate after scaling
+  double added_kg = 0;      // [kg] mass added to the nodes
+  double added_rel = 0;     // [-] added / the nodes' total mass before
+  int nodes = 0;            // nodes whose mass was raised
+};
+
 struct Model {
   // Scene provenance (stored in run.h5).
   std::string scene_path, scene_text;  // scene_text: as run (changes included)
@@ -184,6 +193,7 @@ struct Model {
   uint32_t effects = 0;        // Effect bits with work in this scene
   // Stops a run when the energy balance error exceeds this share of the reference energy.
   double instability_energy_rel = 0.25;  // [-]
+  MassScaling mass_scaling;
 
   Nodes nodes;
   Bars bars;

@@ -525,6 +525,10 @@ RunResult run(const Model& m, const RunOptions& opt) {
   j["steps"] = s.step;
   j["dt"] = dt;
   j["dt_critical"] = std::isfinite(m.dt_critical) ? nlohmann::json(m.dt_critical) : nlohmann::json(nullptr);
+  if (m.mass_scaling.target_dt > 0)
+    j["mass_scaling"] = {{"target_dt", m.mass_scaling.target_dt}, {"dt_critical", m.mass_scaling.dt_critical},
+                         {"added_kg", m.mass_scaling.added_kg}, {"added_rel", m.mass_scaling.added_rel},
+                         {"nodes", m.mass_scaling.nodes}};
   j["model"] = {{"nodes", m.nodes.size()}, {"bars", m.bars.size()}, {"cables", m.cables.size()},
                 {"anchors", m.anchors.size()}, {"boulders", m.bodies.size()}, {"sensors", ns}};
   nlohmann::json eff = nlohmann::json::array();

@@ -17,6 +17,11 @@ SolverOptions read_solver(Table& root, ModelBuilder& b) {
   b.m.gravity = s.vec3("gravity", Vec3(0, 0, -9.81), Range::closed(-1000, 1000));  // [m/s^2]
   o.allow_dt_above_critical = s.boolean("allow_dt_above_critical", false);
   b.m.instability_energy_rel = s.number("instability_energy_rel", 0.25, Range::open_closed(0, 100));
+  // [s] selective mass scaling up to this critical step (absent: none).
+  if (s.has("mass_scaling_dt")) o.mass_scaling_dt = s.req_number("mass_scaling_dt", Range::open_closed(0, 1));
+  // [-] capstan residual accepted by the sliding-cable solve, relative to the cable's peak
+  // tension (the solve is exact to round-off at the default).
+  b.m.sliding.tolerance = s.number("sliding_tolerance", 1e-10, Range::closed(0, 0.1));
   s.finish();
 
   Table out = root.table("output");

@@ -6,7 +6,7 @@
 
 namespace nf {
 
-StableStep estimate_stable_step(const Model& m) {
+std::vector<double> node_omega2(const Model& m, double* kc_out, double* zeta_out) {
   const int n = m.nodes.size();
   std::vector<double> inv_mass(n), omega2(n, 0.0);
   for (int i = 0; i < n; ++i) inv_mass[i] = m.nodes.mass[i] > 0 ? 1.0 / m.nodes.mass[i] : 0;
@@ -28,6 +28,15 @@ StableStep estimate_stable_step(const Model& m) {
   }
   if (kc > 0)
     for (int i = 0; i < n; ++i) omega2[i] += kc * inv_mass[i];
+  if (kc_out) *kc_out = kc;
+  if (zeta_out) *zeta_out = zeta;
+  return omega2;
+}
+
+StableStep estimate_stable_step(const Model& m) {
+  const int n = m.nodes.size();
+  double kc = 0, zeta = 0;
+  const std::vector<double> omega2 = node_omega2(m, &kc, &zeta);
 
   StableStep r;
   for (int i = 0; i < n; ++i)

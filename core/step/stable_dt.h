@@ -4,6 +4,7 @@
 // exact for a uniform chain); contact adds its penalty stiffness to every node that can
 // touch a boulder, with the dashpot's reduction of the step. dt_crit = 2 / omega_max.
 #include <string>
+#include <vector>
 
 #include "model/model.h"
 
@@ -17,5 +18,9 @@ struct StableStep {
 };
 
 StableStep estimate_stable_step(const Model& m);
+
+// The Gershgorin bound omega^2 [1/s^2] of every node (0 for a node that never moves), and
+// the contact penalty [N/m] and damping ratio [-] it includes.
+std::vector<double> node_omega2(const Model& m, double* kc = nullptr, double* zeta = nullptr);
 
 }  // namespace nf

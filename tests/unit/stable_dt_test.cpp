@@ -48,6 +48,38 @@ TEST(StableStep, UniformChainEstimateIsTheExactLimit) {
   EXPECT_NE(st.element.find("cable 'c'"), std::string::npos) << st.element;
 }
 
+TEST(StableStep, MassScalingRaisesTheEstimateToItsTargetAndSaysWhatItAdded) {
+  const nf::Model ref = build(chain(1e-7, false));
+  const double target = 2 * ref.dt_critical;  // dt ~ sqrt(m): about 4 x the mass
+  std::string t = chain(0.99 * target, false);
+  t.insert(t.find("gravity"), "mass_scaling_dt = " + num(target) + "\n");
+  const nf::Model m = build(t);  // accepted: the scaled estimate reaches the target
+  EXPECT_GE(m.dt_critical, target);
+  EXPECT_LT(m.dt_critical, 1.03 * target);  // no more mass than it needs
+  EXPECT_EQ(m.mass_scaling.target_dt, target);
+  EXPECT_NEAR(m.mass_scaling.dt_critical, m.dt_critical, 1e-15);
+  // The middle of the chain is uniform: its nodes took (2 x)^2 plus the 1 % margin.
+  const int mid = m.cables[0].nodes[10];
+  EXPECT_NEAR(m.nodes.mass[mid] / ref.nodes.mass[mid], 4.04, 0.04 * 4.04);
+  double added = 0, total = 0;
+  for (int i = 0; i < m.nodes.size(); ++i) {
+    added += m.nodes.mass[i] - ref.nodes.mass[i];
+    total += ref.nodes.mass[i];
+  }
+  EXPECT_NEAR(m.mass_scaling.added_kg, added, 1e-12 * added);
+  EXPECT_NEAR(m.mass_scaling.added_rel, added / total, 1e-12);
+  EXPECT_EQ(m.mass_scaling.nodes, 19);  // the interior nodes; the anchors never move
+  // Out of range: named with its key.
+  std::string bad = chain(1e-7, false);
+  bad.insert(bad.find("gravity"), "mass_scaling_dt = -1.0\n");
+  try {
+    build(bad);
+    FAIL() << "expected a SceneError";
+  } catch (const nf::SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find("solver.mass_scaling_dt"), std::string::npos) << e.what();
+  }
+}
+
 TEST(StableStep, SceneAboveTheEstimateIsRefusedWithIt) {
   const double crit = build(chain(1e-7, false)).dt_critical;
   try {
