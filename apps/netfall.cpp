@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "certify.h"
+#include "study.h"
 #include "model/builder.h"
 #include "netfall/version.h"
 #include "procedures/runner.h"
@@ -127,6 +128,19 @@ int main(int argc, char** argv) {
   certify->add_flag("--quiet", quiet, "no progress output");
   certify->add_flag("--movie", movie, "also write movie.mp4");
 
+  std::vector<std::string> only;
+  CLI::App* study = app.add_subcommand("study", "numerical studies of a scene");
+  study->require_subcommand(1);
+  CLI::App* accuracy = study->add_subcommand("accuracy", "error against wall time over time step, mass scaling, "
+                                                         "sliding tolerance and ring law settings");
+  accuracy->add_option("scene", scene, "scene file (TOML)")->required();
+  accuracy->add_option("--out", out, "study folder (default: runs/<scene>_accuracy)");
+  accuracy->add_option("--set", sets, "override a scene value for every setting (repeatable)");
+  accuracy->add_option("--only", only, "run only this group besides the reference (repeatable): dt, "
+                                       "\"mass scaling\", \"sliding solver\", \"ring law\"");
+  accuracy->add_flag("--force", force, "overwrite an existing study folder");
+  accuracy->add_flag("--quiet", quiet, "no progress output");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -136,6 +150,7 @@ int main(int argc, char** argv) {
   if (*run) return cmd_run(scene, out, sets, force, quiet, profile);
   if (*render) return nf::app::cmd_render(dir, view, every, size, movie);
   if (*report) return nf::app::cmd_report(dir, test);
+  if (*accuracy) return nf::app::cmd_study_accuracy(scene, out, sets, only, force, quiet);
   if (*certify) return nf::app::cmd_certify(scene, test, energy, out, sets, force, quiet, movie);
   return 2;
 }

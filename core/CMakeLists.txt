@@ -17,6 +17,7 @@ add_library(netfall_core
   step/step.cpp
   step/stable_dt.cpp
   step/mass_scaling.cpp
+  studies/accuracy.cpp
   step/energy.cpp
   procedures/runner.cpp
   measures/barrier.cpp

@@ -40,6 +40,8 @@ add_library(netfall_reports
   histories.cpp
   document.cpp
   figures.cpp
+  qt_app.cpp
+  study_chart.cpp
   html_writer.cpp
   pdf_writer.cpp
   ${_nf_tpl_header}

@@ -4,7 +4,6 @@
 
 #include <unistd.h>
 
-#include <QApplication>
 #include <QByteArray>
 #include <cstdio>
 #include <filesystem>
@@ -13,6 +12,7 @@
 #include <sys/stat.h>
 
 #include "document.h"
+#include "qt_app.h"
 #include "dossier.h"
 #include "writers.h"
 
@@ -21,27 +21,6 @@ namespace nf {
 namespace {
 
 namespace fs = std::filesystem;
-
-// Qt Charts draws through QGraphicsScene, which needs a QApplication: create an offscreen
-// one when the program has none (it lives until the program exits).
-void ensure_qt() {
-  if (QCoreApplication* app = QCoreApplication::instance()) {
-    if (!qobject_cast<QApplication*>(app))
-      throw std::runtime_error("the dossier's charts need a QApplication, and the program made a " +
-                               std::string(app->metaObject()->className()));
-    return;
-  }
-  qputenv("QT_QPA_PLATFORM", "offscreen");
-  if (qEnvironmentVariableIsEmpty("XDG_RUNTIME_DIR")) {
-    const std::string dir = (fs::temp_directory_path() / ("runtime-" + std::to_string(getuid()))).string();
-    ::mkdir(dir.c_str(), 0700);
-    qputenv("XDG_RUNTIME_DIR", QByteArray::fromStdString(dir));
-  }
-  static int argc = 1;
-  static char arg0[] = "netfall";
-  static char* argv[] = {arg0, nullptr};
-  new QApplication(argc, argv);
-}
 
 void write_file(const fs::path& p, const std::string& text) {
   std::ofstream out(p, std::ios::binary | std::ios::trunc);
@@ -63,7 +42,7 @@ ReportResult write_reports(const std::string& run_dir, const ReportOptions& o) {
   } catch (const std::exception& e) {  // e.g. a summary.json field of an unexpected type
     throw std::runtime_error(run_dir + ": cannot read the run folder (" + e.what() + ")");
   }
-  ensure_qt();
+  report::ensure_qt();
   const report::Document doc = report::make_document(d);
 
   const fs::path dir(run_dir);

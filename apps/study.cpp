@@ -1,0 +1,100 @@
+#include "study.h"
+
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "model/builder.h"
+#include "procedures/runner.h"
+#include "scene/reader.h"
+#include "study_chart.h"
+#include "studies/accuracy.h"
+
+namespace nf::app {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+void write_text(const fs::path& p, const std::string& s) {
+  std::ofstream o(p, std::ios::binary | std::ios::trunc);
+  o << s;
+  o.flush();
+  if (!o) throw std::runtime_error(p.string() + ": cannot write the file");
+}
+
+std::string pct(double e) {
+  if (!std::isfinite(e)) return "-";
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3g", 100 * e);
+  return b;
+}
+
+}  // namespace
+
+int cmd_study_accuracy(const std::string& scene, std::string out, const std::vector<std::string>& sets,
+                       const std::vector<std::string>& only, bool force, bool quiet) {
+  Model base;
+  try {
+    base = load_model(scene, sets);
+  } catch (const SceneError& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return 1;
+  }
+  std::vector<study::Setting> settings =
+      study::default_settings(base.dt, base.dt_critical, base.has(kSliding), base.has(kPlasticity));
+  if (!only.empty()) {
+    std::vector<study::Setting> kept{settings.front()};  // the reference always runs
+    for (size_t i = 1; i < settings.size(); ++i)
+      for (const std::string& g : only)
+        if (settings[i].group == g) kept.push_back(settings[i]);
+    if (kept.size() == 1) {
+      std::fprintf(stderr, "netfall study accuracy: --only names no group of the sweep (dt, \"mass scaling\", "
+                           "\"sliding solver\", \"ring law\")\n");
+      return 2;
+    }
+    settings = kept;
+  }
+  if (out.empty()) out = (fs::path("runs") / (fs::path(scene).stem().string() + "_accuracy")).string();
+  try {
+    prepare_run_folder(out, force);
+    const bool tty = isatty(2);
+    auto on = [&](const study::Outcome& o, int i, int n) {
+      if (quiet) return;
+      const auto e = o.values.find("elongation_m");
+      std::fprintf(stderr, "%s[%d/%d] %-20s %-10s wall %7.2f s  elongation %s m\n", tty ? "\r" : "", i + 1, n,
+                   o.setting.label.c_str(), o.status.c_str(), o.wall_s,
+                   e == o.values.end() ? "-" : std::to_string(e->second).c_str());
+    };
+    std::vector<study::Outcome> rows = study::run_accuracy(scene, sets, settings, on);
+    // Written under temporary names, renamed when all three are complete.
+    const fs::path dir(out);
+    const std::string tag = ".tmp-" + std::to_string(getpid());
+    const fs::path csv = dir / "accuracy.csv", js = dir / "accuracy.json", png = dir / "accuracy.png";
+    write_text(dir / ("accuracy.csv" + tag), study::to_csv(rows));
+    nlohmann::json j = {{"scene", scene}, {"overrides", sets}, {"settings", study::to_json(rows)}};
+    write_text(dir / ("accuracy.json" + tag), j.dump(2));
+    report::write_accuracy_chart(rows, "Accuracy against cost: " + fs::path(scene).stem().string(),
+                                 (dir / ("accuracy.png" + tag)).string() + ".png");
+    fs::rename(dir / ("accuracy.csv" + tag), csv);
+    fs::rename(dir / ("accuracy.json" + tag), js);
+    fs::rename(dir / ("accuracy.png" + tag + ".png"), png);
+    std::printf("%-20s %-14s %-10s %9s %8s %8s %8s %8s %8s %8s  %s\n", "setting", "group", "status", "wall [s]",
+                "tf", "elong %", "height %", "sensor %", "device %", "max %", "pareto");
+    for (const study::Outcome& o : rows)
+      std::printf("%-20s %-14s %-10s %9.2f %8.3g %8s %8s %8s %8s %8s  %s\n", o.setting.label.c_str(),
+                  o.setting.group.c_str(), o.status.c_str(), o.wall_s, o.time_factor, pct(o.err_elongation).c_str(),
+                  pct(o.err_height).c_str(), pct(o.err_sensors).c_str(), pct(o.err_devices).c_str(),
+                  pct(o.err_max).c_str(), o.pareto ? "*" : "");
+    std::printf("results in %s/ (accuracy.csv, accuracy.json, accuracy.png)\n", out.c_str());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "netfall study accuracy: %s\n", e.what());
+    return 4;
+  }
+  return 0;
+}
+
+}  // namespace nf::app

@@ -1,0 +1,248 @@
+#include "studies/accuracy.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <set>
+#include <stdexcept>
+
+#include "model/builder.h"
+#include "procedures/runner.h"
+#include "scene/reader.h"
+
+namespace nf::study {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+std::string num(double x) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.6g", x);
+  return b;
+}
+
+std::string dt_set(double dt) { return "solver.dt=" + num(dt); }
+
+// A number in a CSV cell; empty for NaN.
+std::string cell(double x) {
+  if (!std::isfinite(x)) return "";
+  char b[32];
+  std::snprintf(b, sizeof b, "%.9g", x);
+  return b;
+}
+
+std::string quote(const std::string& s) {
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
+std::string joined(const std::vector<std::string>& v) {
+  std::string s;
+  for (const std::string& x : v) s += (s.empty() ? "" : " ") + x;
+  return s;
+}
+
+nlohmann::json num_or_null(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
+
+}  // namespace
+
+std::vector<Setting> default_settings(double dt, double dt_crit, bool has_sliding, bool has_plasticity) {
+  std::vector<Setting> v;
+  v.push_back({"dt", "dt/10 (reference)", {dt_set(dt / 10)}});
+  v.push_back({"dt", "dt/4", {dt_set(dt / 4)}});
+  v.push_back({"dt", "dt/2", {dt_set(dt / 2)}});
+  v.push_back({"dt", "dt (scene)", {}});
+  // Larger steps, up to 0.9 of the estimate (the estimate holds for the initial lengths;
+  // sliding segments that shorten lower it during the run: the study shows what happens).
+  const double top = 0.9 * dt_crit;
+  for (double f : {2.0, 3.0})
+    if (f * dt < 0.95 * top) v.push_back({"dt", num(f) + " dt", {dt_set(f * dt)}});
+  if (top > 1.05 * dt) v.push_back({"dt", "0.9 dt_crit", {dt_set(top)}});
+  for (double k : {1.5, 2.0}) {
+    const double target = k * dt_crit;
+    v.push_back({"mass scaling", "ms " + num(k) + " dt_crit",
+                 {"solver.mass_scaling_dt=" + num(target), dt_set(0.9 * target)}});
+  }
+  if (has_sliding)
+    for (double tol : {1e-6, 1e-3})
+      v.push_back({"sliding solver", "tol " + num(tol), {"solver.sliding_tolerance=" + num(tol)}});
+  if (has_plasticity) v.push_back({"ring law", "elastic rings", {"effects.plasticity=false"}});
+  return v;
+}
+
+std::map<std::string, double> results_of(const nlohmann::json& summary) {
+  std::map<std::string, double> r;
+  const auto& phases = summary.at("phases");
+  double elong = kNaN, height = kNaN;
+  const nlohmann::json* devices = nullptr;
+  // From the first impact on: the initial equilibrium's transients (cables catching the
+  // posts as the barrier settles) are no result of the test.
+  bool launched = false;
+  for (const auto& p : phases) {
+    launched = launched || p.value("type", "") == "impact";
+    if (!launched) continue;
+    if (p.contains("max_deflection_m") && p["max_deflection_m"].is_number())
+      elong = std::isfinite(elong) ? std::max(elong, p["max_deflection_m"].get<double>())
+                                   : p["max_deflection_m"].get<double>();
+    if (p.contains("residual_height_m") && p["residual_height_m"].is_number())
+      height = p["residual_height_m"].get<double>();
+    if (p.contains("sensors") && p["sensors"].is_object())
+      for (auto it = p["sensors"].begin(); it != p["sensors"].end(); ++it)
+        if (it.value().contains("max_tension_N") && it.value()["max_tension_N"].is_number()) {
+          const double t = it.value()["max_tension_N"].get<double>();
+          double& slot = r.try_emplace("sensor:" + it.key(), t).first->second;
+          slot = std::max(slot, t);
+        }
+    if (p.contains("devices") && p["devices"].is_object() && !p["devices"].empty()) devices = &p["devices"];
+  }
+  if (std::isfinite(elong)) r["elongation_m"] = elong;
+  if (std::isfinite(height)) r["residual_height_m"] = height;
+  if (devices)  // elongations are cumulative: the last phase's
+    for (auto it = devices->begin(); it != devices->end(); ++it)
+      if (it.value().is_number()) r["device:" + it.key()] = it.value().get<double>();
+  return r;
+}
+
+std::vector<Outcome> run_accuracy(const std::string& scene, const std::vector<std::string>& base_sets,
+                                  const std::vector<Setting>& settings, const OnOutcome& on_outcome) {
+  std::vector<Outcome> rows;
+  rows.reserve(settings.size());
+  for (size_t i = 0; i < settings.size(); ++i) {
+    Outcome o;
+    o.setting = settings[i];
+    o.err_elongation = o.err_height = o.err_sensors = o.err_devices = o.err_max = kNaN;
+    o.reference = i == 0;
+    std::vector<std::string> sets = base_sets;
+    sets.insert(sets.end(), o.setting.sets.begin(), o.setting.sets.end());
+    try {
+      const Model m = load_model(scene, sets);
+      o.dt = m.dt;
+      o.added_mass_rel = m.mass_scaling.added_rel;
+      const RunResult r = run(m, RunOptions{});
+      const nlohmann::json& j = r.summary;
+      o.status = r.completed ? "completed" : (r.unstable ? "unstable" : "stopped");
+      o.message = r.message;
+      o.wall_s = j.value("wall_s", 0.0);
+      o.time_factor = j.value("time_factor", 0.0);
+      o.balance_error = j["energy"].value("balance_error_rel", kNaN);
+      if (r.completed) o.values = results_of(j);
+    } catch (const SceneError& e) {
+      o.status = "refused";
+      o.message = e.what();
+    }
+    if (o.reference && o.status != "completed")
+      throw std::runtime_error("the reference setting (" + joined(o.setting.sets) + ") did not complete: " +
+                               (o.message.empty() ? o.status : o.message));
+    rows.push_back(std::move(o));
+    if (on_outcome) on_outcome(rows.back(), static_cast<int>(i), static_cast<int>(settings.size()));
+  }
+  compare(rows);
+  return rows;
+}
+
+void compare(std::vector<Outcome>& rows) {
+  if (rows.empty()) return;
+  const Outcome& ref = rows.front();
+  double sensor_scale = 0, device_scale = 0;
+  for (const auto& [k, v] : ref.values) {
+    if (k.rfind("sensor:", 0) == 0) sensor_scale = std::max(sensor_scale, std::abs(v));
+    if (k.rfind("device:", 0) == 0) device_scale = std::max(device_scale, std::abs(v));
+  }
+  for (Outcome& o : rows) {
+    o.err_elongation = o.err_height = o.err_sensors = o.err_devices = o.err_max = kNaN;
+    if (o.status != "completed") continue;
+    auto rel = [&](const char* key) {
+      const auto a = ref.values.find(key);
+      const auto b = o.values.find(key);
+      if (a == ref.values.end() || b == o.values.end() || a->second == 0) return kNaN;
+      return std::abs(b->second - a->second) / std::abs(a->second);
+    };
+    o.err_elongation = rel("elongation_m");
+    o.err_height = rel("residual_height_m");
+    auto worst = [&](const char* prefix, double scale) {
+      if (!(scale > 0)) return kNaN;
+      double w = 0;
+      for (const auto& [k, v] : ref.values) {
+        if (k.rfind(prefix, 0) != 0) continue;
+        const auto b = o.values.find(k);
+        if (b == o.values.end()) return kNaN;
+        w = std::max(w, std::abs(b->second - v) / scale);
+      }
+      return w;
+    };
+    o.err_sensors = worst("sensor:", sensor_scale);
+    // Devices that barely move (< 1 mm at most) carry no signal worth a ratio.
+    o.err_devices = worst("device:", device_scale > 1e-3 ? device_scale : 0.0);
+    double m = kNaN;
+    for (double e : {o.err_elongation, o.err_height, o.err_sensors, o.err_devices})
+      if (std::isfinite(e)) m = std::isfinite(m) ? std::max(m, e) : e;
+    o.err_max = m;
+  }
+  for (Outcome& o : rows) {
+    o.pareto = false;
+    if (o.status != "completed" || !std::isfinite(o.err_max)) continue;
+    bool dominated = false;
+    for (const Outcome& p : rows) {
+      if (&p == &o || p.status != "completed" || !std::isfinite(p.err_max)) continue;
+      if (p.wall_s <= o.wall_s && p.err_max <= o.err_max && (p.wall_s < o.wall_s || p.err_max < o.err_max))
+        dominated = true;
+    }
+    o.pareto = !dominated;
+  }
+}
+
+std::string to_csv(const std::vector<Outcome>& rows) {
+  std::set<std::string> keys;
+  for (const Outcome& o : rows)
+    for (const auto& kv : o.values) keys.insert(kv.first);
+  std::string s =
+      "group,label,overrides,status,dt_s,wall_s,time_factor,balance_error_rel,added_mass_rel,"
+      "err_elongation,err_residual_height,err_sensors,err_devices,err_max,reference,pareto";
+  for (const std::string& k : keys) s += "," + k;
+  s += "\n";
+  for (const Outcome& o : rows) {
+    s += quote(o.setting.group) + "," + quote(o.setting.label) + "," + quote(joined(o.setting.sets)) + "," +
+         o.status + "," + cell(o.dt) + "," + cell(o.wall_s) + "," + cell(o.time_factor) + "," +
+         cell(o.balance_error) + "," + cell(o.added_mass_rel) + "," + cell(o.err_elongation) + "," +
+         cell(o.err_height) + "," + cell(o.err_sensors) + "," + cell(o.err_devices) + "," + cell(o.err_max) + "," +
+         (o.reference ? "1" : "0") + "," + (o.pareto ? "1" : "0");
+    for (const std::string& k : keys) {
+      const auto it = o.values.find(k);
+      s += "," + (it == o.values.end() ? std::string() : cell(it->second));
+    }
+    s += "\n";
+  }
+  return s;
+}
+
+nlohmann::json to_json(const std::vector<Outcome>& rows) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const Outcome& o : rows) {
+    nlohmann::json r;
+    r["group"] = o.setting.group;
+    r["label"] = o.setting.label;
+    r["overrides"] = o.setting.sets;
+    r["status"] = o.status;
+    if (!o.message.empty()) r["message"] = o.message;
+    r["dt_s"] = o.dt;
+    r["wall_s"] = o.wall_s;
+    r["time_factor"] = o.time_factor;
+    r["balance_error_rel"] = num_or_null(o.balance_error);
+    r["added_mass_rel"] = o.added_mass_rel;
+    r["errors"] = {{"elongation", num_or_null(o.err_elongation)},
+                   {"residual_height", num_or_null(o.err_height)},
+                   {"sensors", num_or_null(o.err_sensors)},
+                   {"devices", num_or_null(o.err_devices)},
+                   {"max", num_or_null(o.err_max)}};
+    r["reference"] = o.reference;
+    r["pareto"] = o.pareto;
+    r["values"] = o.values;
+    a.push_back(std::move(r));
+  }
+  return a;
+}
+
+}  // namespace nf::study
