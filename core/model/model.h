@@ -132,10 +132,12 @@ struct ContactSet {
   int segments() const { return static_cast<int>(seg0.size()); }
 };
 
-enum class SensorKind { kBarTension, kSlidingTension, kAnchorReaction };
+// kBoulderForce: the magnitude of the force the barrier exerts on a boulder (contacts and
+// ground: its total force without its weight) [N].
+enum class SensorKind { kBarTension, kSlidingTension, kAnchorReaction, kBoulderForce };
 struct Sensors {
   std::vector<SensorKind> kind;   // (n_sensor)
-  std::vector<int> index;         // (n_sensor) bar, sliding segment or anchor index
+  std::vector<int> index;         // (n_sensor) bar, sliding segment, anchor or boulder index
   std::vector<std::string> name;  // (n_sensor) cold
   int size() const { return static_cast<int>(kind.size()); }
 };
@@ -158,6 +160,8 @@ struct Phase {
   Vec3 launch_velocity = Vec3::Zero();  // [m/s]
   double stop_speed = 0;      // [m/s] > 0: the impact ends once the boulder, after contact,
                               //   moves slower than this (it has stopped in the net)
+  bool driven = false;        // the boulder keeps its launch velocity (no rotation) for the
+                              //   whole phase, like a winch: a quasi-static pull test
 };
 
 // What the measures of summary.json need to know about the barrier: the longitudinal

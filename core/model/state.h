@@ -65,6 +65,7 @@ struct State {
   std::vector<Vec3> bw;       // [rad/s] angular velocity, world frame
   std::vector<Vec3> bf, bt;   // [N], [N m] force and torque of the current step
   std::vector<uint8_t> active;  // 1 while the body takes part (launched, not removed)
+  int driven = -1;              // body held at its velocity this phase (a pull), or -1
 
   // Bars (n_bar)
   std::vector<double> tension;  // [N] of the last force evaluation

@@ -171,6 +171,9 @@ RunResult run(const Model& m, const RunOptions& opt) {
         case SensorKind::kBarTension: sensor_val[k] = s.tension[i]; break;
         case SensorKind::kSlidingTension: sensor_val[k] = s.slide.tension[i]; break;
         case SensorKind::kAnchorReaction: sensor_val[k] = s.reaction[i].norm(); break;
+        case SensorKind::kBoulderForce:
+          sensor_val[k] = s.active[i] ? (s.bf[i] - (m.has(kGravity) ? Vec3(m.bodies.mass[i] * m.gravity) : Vec3::Zero())).norm() : 0.0;
+          break;
       }
       sensor_max[k] = std::max(sensor_max[k], sensor_val[k]);
     }
@@ -294,6 +297,7 @@ RunResult run(const Model& m, const RunOptions& opt) {
     const auto phase_wall0 = Clock::now();
     auto last_update = phase_wall0;
     int64_t last_steps = 0;
+    s.driven = p.driven ? p.boulder : -1;
     int64_t i = 0;
     for (; i < n_steps; ++i) {
       step(m, s, opt.profile);
@@ -423,6 +427,7 @@ RunResult run(const Model& m, const RunOptions& opt) {
       }
     }
     const double phase_wall = std::chrono::duration<double>(Clock::now() - phase_wall0).count();
+    s.driven = -1;  // the next phase lets it go
     if (opt.progress) opt.progress->phase_end(p, phase_wall);
     // The phase's last state (the residual state of a hold) is always a frame.
     max_defl = std::max(max_defl, measures::max_deflection(s.x, x_pretest, dir_imp));

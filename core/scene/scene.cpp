@@ -46,6 +46,8 @@ void read_launch(Table& t, const ModelBuilder& b, Phase& p, const Vec3& gravity)
   const std::string bn = t.req_string("boulder");
   p.boulder = boulder_ref(t, "boulder", b, bn);
   p.stop_speed = t.number("stop_speed", 0, Range::non_negative());  // [m/s]
+  p.driven = t.boolean("driven", false);
+  if (p.driven && p.stop_speed > 0) t.error("stop_speed", "a driven boulder keeps its speed: give no stop_speed");
   if (p.boulder < 0) return;
   const double mass = b.m.bodies.mass[p.boulder];
   const double radius = b.m.bodies.shape[p.boulder].bound_radius;
@@ -194,11 +196,12 @@ void read_measures(Table& root, ModelBuilder& b) {
 void read_sensors(Table& root, ModelBuilder& b) {
   for (Table& t : root.tables("sensor")) {
     const std::string name = t.req_string("name");
-    const bool on_cable = t.has("cable"), on_anchor = t.has("anchor");
-    if (on_cable == on_anchor) {
-      t.error("cable", "a sensor names exactly one of 'cable' (with 'segment') or 'anchor'");
+    const bool on_cable = t.has("cable"), on_anchor = t.has("anchor"), on_boulder = t.has("boulder");
+    if (on_cable + on_anchor + on_boulder != 1) {
+      t.error("cable", "a sensor names exactly one of 'cable' (with 'segment'), 'anchor' or 'boulder'");
       t.string("cable", "");
       t.string("anchor", "");
+      t.string("boulder", "");
       t.integer("segment", 0, -1000000, 1000000);
       t.finish();
       continue;
@@ -227,6 +230,14 @@ void read_sensors(Table& root, ModelBuilder& b) {
       if (!b.claim_name(t, "name", "sensor", name)) continue;
       b.m.sensors.kind.push_back(ci >= 0 ? SensorKind::kBarTension : SensorKind::kSlidingTension);
       b.m.sensors.index.push_back(ci >= 0 ? b.m.cables[ci].first_bar + k : b.m.sliding.first[si] + k);
+    } else if (on_boulder) {
+      const std::string bname = t.req_string("boulder");
+      t.finish();
+      const int bi = boulder_ref(t, "boulder", b, bname);
+      if (bi < 0) continue;
+      if (!b.claim_name(t, "name", "sensor", name)) continue;
+      b.m.sensors.kind.push_back(SensorKind::kBoulderForce);
+      b.m.sensors.index.push_back(bi);
     } else {
       const std::string aname = t.req_string("anchor");
       t.finish();

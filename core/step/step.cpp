@@ -57,6 +57,13 @@ inline void kick(const Model& m, State& s, double h) {
       s.bv[b] += (h / m.bodies.mass[b]) * s.bf[b];
       s.bL[b] += h * s.bt[b];
     }
+    if (s.driven >= 0) {
+      // The driver cancels the body's force and torque: its work is brought in from outside.
+      const int b = s.driven;
+      s.bv[b] -= (h / m.bodies.mass[b]) * s.bf[b];
+      s.bL[b] -= h * s.bt[b];
+      s.energy.external -= h * s.bf[b].dot(s.bv[b]);
+    }
     body_omega(m, s);
   }
   for (auto* fn : m.kick_kernels) fn(m, s, h);
