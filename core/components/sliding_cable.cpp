@@ -22,6 +22,7 @@
 #include <limits>
 
 #include "components/cable.h"
+#include "step/stable_dt.h"
 
 namespace nf::sliding_cable {
 
@@ -435,7 +436,7 @@ void energy(const Model& m, const State& s, Ledger& led) {
 }
 
 // Bound from the initial unstretched length; a segment that shortens while sliding stiffens
-// (down to rest_min) and the instability watch guards that case.
+// down to rest_min, which limit_shortening() keeps within the step's bound.
 void stiffness(const Model& m, const std::vector<double>& inv_mass, std::vector<double>& omega2) {
   const SlidingCables& sc = m.sliding;
   for (int k = 0; k < sc.segments(); ++k) {
@@ -447,15 +448,35 @@ void stiffness(const Model& m, const std::vector<double>& inv_mass, std::vector<
   }
 }
 
-int shortest_segment(const Model& m, const State& s, int c, double& ratio) {
-  const SlidingCables& sc = m.sliding;
-  int kmin = -1;
-  ratio = 1;
-  for (int k = sc.first[c], e = sc.first[c] + sc.count[c]; k < e; ++k) {
-    const double r = s.slide.rest[k] / sc.rest0[k];
-    if (r < ratio) ratio = r, kmin = k;
+int limit_shortening(Model& m) {
+  SlidingCables& sc = m.sliding;
+  if (sc.segments() == 0) return 0;
+  const int n = m.nodes.size();
+  double kc = 0, zeta = 0;
+  const std::vector<double> all = node_omega2(m, &kc, &zeta);
+  std::vector<double> inv_mass(n), own(n, 0.0);
+  for (int i = 0; i < n; ++i) inv_mass[i] = m.nodes.mass[i] > 0 ? 1.0 / m.nodes.mass[i] : 0;
+  for (int a = 0; a < m.anchors.size(); ++a)
+    if (!(m.anchors.release_force[a] < kInf)) inv_mass[m.anchors.node[a]] = 0;
+  stiffness(m, inv_mass, own);
+  // dt_i = 2 / sqrt(w_i) (sqrt(1 + z^2) - z) >= dt  <=>  w_i <= limit.
+  const double d = 2 * (std::sqrt(1 + zeta * zeta) - zeta) / m.dt;
+  const double limit = d * d;
+  // Each node's sliding terms may grow by the factor g_i; EA / l grows as l0 / l.
+  std::vector<double> g(n, kInf);
+  for (int i = 0; i < n; ++i)
+    if (own[i] > 0) g[i] = std::max(1.0, (limit - (all[i] - own[i])) / own[i]);
+  int raised = 0;
+  for (int k = 0; k < sc.segments(); ++k) {
+    const double gk = std::min(inv_mass[sc.n0[k]] > 0 ? g[sc.n0[k]] : kInf, inv_mass[sc.n1[k]] > 0 ? g[sc.n1[k]] : kInf);
+    if (!(gk < kInf)) continue;
+    const double lmin = sc.rest0[k] / gk;
+    if (lmin > sc.rest_min[k]) {
+      sc.rest_min[k] = lmin;
+      ++raised;
+    }
   }
-  return kmin;
+  return raised;
 }
 
 std::string stiffest_at(const Model& m, int node) {

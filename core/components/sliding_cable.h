@@ -17,10 +17,14 @@ void forces(const Model& m, State& s);
 void energy(const Model& m, const State& s, Ledger& e);
 void stiffness(const Model& m, const std::vector<double>& inv_mass, std::vector<double>& omega2);
 std::string stiffest_at(const Model& m, int node);
-// Cable c's segment whose unstretched length fell furthest below its initial one, and that
-// ratio l / l0 (ratio 1, index -1 when none is shorter). stiffness() takes initial lengths,
-// so the runner checks the step against this (cold: at the frames).
-int shortest_segment(const Model& m, const State& s, int c, double& ratio);
+
+// Raises each segment's rest_min so that no sliding segment can shorten past the length at
+// which its stiffness EA / l would take one of its nodes' stable step below dt: the point
+// draining it holds there instead (the step stays stable whatever the sliding does). Each
+// node's headroom, what its bound leaves above its other elements at dt, is shared by its
+// sliding segments in proportion to their initial stiffness. Call once the Model is
+// complete (masses final). Returns the number of segments whose minimum it raised.
+int limit_shortening(Model& m);
 
 // Redistributes the material of cable c for the current node positions (the solver the
 // force kernel calls; exposed for tests). Returns the friction work of the step [J].

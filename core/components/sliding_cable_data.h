@@ -21,6 +21,7 @@ struct SlidingCables {
   std::vector<double> mu;         // (n_seg) [-] friction at point k; < 0: pinned there
   std::vector<int> cable;         // (n_seg) owning cable
   double tolerance = 1e-10;       // [-] capstan residual accepted, relative to peak tension
+  int step_limited = 0;           // segments whose rest_min the time step raised
   int size() const { return static_cast<int>(name.size()); }
   int segments() const { return static_cast<int>(n0.size()); }
 };

@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "components/registry.h"
+#include "components/sliding_cable.h"
 #include "contact/contact.h"
 #include "scene/scene.h"
 #include "step/mass_scaling.h"
@@ -211,6 +212,8 @@ Model build_model(const SceneDoc& doc) {
     diag.error(opt.dt_where, "solver.dt", buf);
     diag.throw_if_errors();
   }
+  // The estimate holds for the initial lengths: sliding may not shorten a segment past it.
+  m.sliding.step_limited = sliding_cable::limit_shortening(m);
   return std::move(b.m);
 }
 

@@ -227,8 +227,6 @@ RunResult run(const Model& m, const RunOptions& opt) {
   double h_nominal = measures::barrier_height(m, s.x, dir_imp);
   bool launched = false;
   std::vector<std::string> run_warnings;         // said during the run, for summary.json
-  std::vector<char> warned_short(m.sliding.size(), 0);  // the sliding step warning, once per cable
-  std::vector<std::string> step_warnings;        // those warnings again, for an instability message
   double wmax = 0;  // [N] largest node weight, the residual's scale
   for (int i = 0; i < m.nodes.size(); ++i) wmax = std::max(wmax, m.nodes.mass[i] * m.gravity.norm());
 
@@ -363,32 +361,8 @@ RunResult run(const Model& m, const RunOptions& opt) {
             run_warnings.push_back(buf);
           }
         }
-        if (m.sliding.size() > 0 && std::isfinite(m.dt_critical)) {
-          // The critical step was estimated with the sliding segments at their initial
-          // lengths; a segment that slid short is stiffer (EA / l). Worst case it governs:
-          // the bound shrinks with sqrt(l / l0). Said once, as a warning (other elements may
-          // govern, so the run goes on; if it blows up, this says why). Once per cable.
-          for (int c = 0; c < m.sliding.size(); ++c) {
-            if (warned_short[c]) continue;
-            double rmin = 1;
-            const int kmin = sliding_cable::shortest_segment(m, s, c, rmin);
-            if (kmin < 0 || !(m.dt > m.dt_critical * std::sqrt(rmin))) continue;
-            warned_short[c] = 1;
-            char buf[320];
-            std::snprintf(buf, sizeof buf,
-                          "sliding cable '%s': segment %d slid down to %.3g of its initial length at t = %.4f s; "
-                          "if it governs the critical step, that step is now %.3g s < dt = %.3g s (lower dt, or "
-                          "raise min_segment_ratio)",
-                          m.sliding.name[c].c_str(), kmin - m.sliding.first[c], rmin, s.t,
-                          m.dt_critical * std::sqrt(rmin), m.dt);
-            run_warnings.push_back(buf);
-            step_warnings.push_back(buf);
-          }
-        }
         if (out) out->append_frame(s);
         if (!watch()) {
-          // What the run had already said about its step, with the blow-up's message.
-          for (const std::string& w : step_warnings) r.message += "; earlier warning: " + w;
           stop = true;
           ++i;
           break;
@@ -567,6 +541,8 @@ RunResult run(const Model& m, const RunOptions& opt) {
     // Solves that moved material but left the capstan law violated (> 1e-3 of the peak
     // tension): the solver's known weakness, reported rather than hidden.
     j["sliding_solves"] = s.slide.solves;
+    // Segments that may not drain as far as min_segment_ratio allows: the step's bound.
+    j["sliding_step_limited_segments"] = m.sliding.step_limited;
     j["sliding_unconverged"] = s.slide.unconverged;
     j["sliding_worst_violation"] = s.slide.worst_violation;
     if (s.slide.solves > 0 && s.slide.unconverged > s.slide.solves / 100) {

@@ -108,6 +108,9 @@ std::map<std::string, double> results_of(const nlohmann::json& summary) {
 
 std::vector<Outcome> run_accuracy(const std::string& scene, const std::vector<std::string>& base_sets,
                                   const std::vector<Setting>& settings, const OnOutcome& on_outcome) {
+  // The file is read once: every setting runs the same scene even if the file changes.
+  const SceneDoc original = SceneDoc::load(scene);
+  const std::string text = original.text(), file = original.file();
   std::vector<Outcome> rows;
   rows.reserve(settings.size());
   for (size_t i = 0; i < settings.size(); ++i) {
@@ -118,7 +121,9 @@ std::vector<Outcome> run_accuracy(const std::string& scene, const std::vector<st
     std::vector<std::string> sets = base_sets;
     sets.insert(sets.end(), o.setting.sets.begin(), o.setting.sets.end());
     try {
-      const Model m = load_model(scene, sets);
+      SceneDoc doc = SceneDoc::parse(text, file);
+      for (const std::string& o : sets) doc.apply_override(o);
+      const Model m = build_model(doc);
       o.dt = m.dt;
       o.added_mass_rel = m.mass_scaling.added_rel;
       const RunResult r = run(m, RunOptions{});

@@ -46,7 +46,8 @@ std::vector<Setting> default_settings(double dt, double dt_crit, bool has_slidin
 // Progress: called after each setting (index from 0, count).
 using OnOutcome = std::function<void(const Outcome&, int, int)>;
 
-// Runs the scene (with base overrides) under every setting, in order, on this thread.
+// Runs the scene (with base overrides) under every setting, in order, on this thread; the
+// file is read once, at the start (SceneError when it cannot be read or parsed).
 // The reference runs first; its failure throws std::runtime_error (nothing to compare).
 std::vector<Outcome> run_accuracy(const std::string& scene, const std::vector<std::string>& base_sets,
                                   const std::vector<Setting>& settings, const OnOutcome& on_outcome = {});

@@ -98,34 +98,28 @@ TEST(Hard, VerySoftRings) {
                                     "wire_diameter = 0.002\nultimate_tension = 23.3e3\nwire_youngs = 10e9\n", {}));
 }
 
-// At 0.9 of the estimated critical step. KNOWN FAILURE of the hard-case requirement: the
-// run goes unstable in the impact (at a border node between a ring perimeter and a
-// sliding segment). Likely cause: the estimate takes each sliding segment at its initial
-// length, and sliding shortens segments (EA / l grows). What is asserted is the guard:
-// the instability watch stops the run and names the time, the phase and the element.
-// A conservative bound (the shortest length a segment may reach) refuses dt = 1e-5 on
-// this scene (9.4e-6 s): the fix is a bound that follows the current lengths (issue 6).
-TEST(Hard, TimeStepAtNineTenthsOfCriticalIsCaughtWhenItGoesUnstable) {
+// At 0.9 of the estimated critical step. The estimate takes the sliding segments at their
+// initial lengths, and sliding shortens them (EA / l grows): before the builder limited
+// each segment's shortening to what the step allows (sliding_cable::limit_shortening) this
+// case went unstable in the impact. Now it must run like the others, some segments held at
+// their step-limited minimum.
+TEST(Hard, TimeStepAtNineTenthsOfCritical) {
   const Model m0 = build("", {});
   const double dtc = estimate_stable_step(m0).dt_critical;
   char set[64];
   std::snprintf(set, sizeof set, "solver.dt=%.17g", 0.9 * dtc);
   const Model m = build("", {set});
   std::printf("[hard] dt = %.4g s (0.9 of the critical %.4g s)\n", m.dt, dtc);
-  const RunResult r = run(m, RunOptions{});
-  if (r.completed) {
-    std::printf("[hard] dt 0.9 critical: completed (the known failure did not show)\n");
-    EXPECT_LT(std::abs(r.summary["energy"]["balance_error_rel"].get<double>()), 0.01);
-    return;
-  }
-  std::printf("[hard] dt 0.9 critical: %s\n", r.message.c_str());
-  EXPECT_TRUE(r.unstable);
-  EXPECT_NE(r.message.find("run unstable at t ="), std::string::npos) << r.message;
-  EXPECT_NE(r.message.find("phase '"), std::string::npos) << r.message;
-  EXPECT_NE(r.message.find("stiffest element"), std::string::npos) << r.message;
-  // It was said before the blow-up: a sliding segment slid short enough to take the step
-  // over its bound.
-  EXPECT_NE(r.message.find("earlier warning: sliding cable"), std::string::npos) << r.message;
+  EXPECT_GT(m.sliding.step_limited, 0);
+  const Outcome o = run_case("dt 0.9 critical", m);
+  EXPECT_EQ(o.r.summary["sliding_step_limited_segments"].get<int>(), m.sliding.step_limited);
+  // The same impact at the scene's step: the large step changes the elongation little.
+  const RunResult fine = run(m0, RunOptions{});
+  ASSERT_TRUE(fine.completed) << fine.message;
+  const double a = o.r.summary["phases"][1]["max_deflection_m"].get<double>();
+  const double b = fine.summary["phases"][1]["max_deflection_m"].get<double>();
+  std::printf("[hard] dt 0.9 critical: max deflection %.4f m against %.4f m at dt = %.3g s\n", a, b, m0.dt);
+  EXPECT_NEAR(a, b, 0.05 * b);
 }
 
 // The ball laid on the top cable, rolling and sliding along it at 8 m/s.

@@ -13,6 +13,7 @@
 #include "procedures/runner.h"
 #include "scene/reader.h"
 #include "step/energy.h"
+#include "step/stable_dt.h"
 #include "step/step.h"
 
 namespace {
@@ -286,6 +287,33 @@ duration = 0.5
   }
   EXPECT_GE(lmin, m.sliding.rest_min[0] * (1 - 1e-12));
   EXPECT_NEAR(s.slide.rest[0] + s.slide.rest[1], m.sliding.rest0[0] + m.sliding.rest0[1], 1e-12);
+}
+
+// The step's bound on shortening: near the critical step, segments may drain only so far
+// that with every sliding segment at its new minimum the estimate still admits dt (the
+// construction's promise); far below it, min_segment_ratio alone governs.
+TEST(SlidingCable, ShorteningIsLimitedToWhatTheTimeStepAllows) {
+  const std::string scene = std::string(NETFALL_SOURCE_DIR) + "/templates/scenes/barrier_small.toml";
+  const nf::Model ref = nf::load_model(scene, {"solver.dt=1e-7"});
+  EXPECT_EQ(ref.sliding.step_limited, 0);  // 1/380 of the estimate: min_segment_ratio governs
+  const nf::Model scene_dt = nf::load_model(scene, {});  // 1e-5 s: a few of the shortest
+  char set[64];
+  std::snprintf(set, sizeof set, "solver.dt=%.17g", 0.9 * ref.dt_critical);
+  const nf::Model m = nf::load_model(scene, {set});
+  EXPECT_GT(m.sliding.step_limited, scene_dt.sliding.step_limited);
+  nf::Model worst = m;
+  int raised = 0;
+  for (int k = 0; k < m.sliding.segments(); ++k) {
+    EXPECT_GE(m.sliding.rest_min[k], ref.sliding.rest_min[k]);  // only ever raised
+    raised += m.sliding.rest_min[k] > ref.sliding.rest_min[k];
+    worst.sliding.rest0[k] = m.sliding.rest_min[k];  // every segment drained to its minimum
+  }
+  EXPECT_EQ(raised, m.sliding.step_limited);
+  EXPECT_GE(nf::estimate_stable_step(worst).dt_critical, m.dt * (1 - 1e-9));
+  // With the old minimum, the same drained state would not be stable at this step.
+  nf::Model old = m;
+  for (int k = 0; k < m.sliding.segments(); ++k) old.sliding.rest0[k] = ref.sliding.rest_min[k];
+  EXPECT_LT(nf::estimate_stable_step(old).dt_critical, m.dt);
 }
 
 TEST(SlidingCable, CurtainSwitch) {
