@@ -25,6 +25,9 @@ int cmd_check(const std::string& scene, const std::vector<std::string>& sets) {
                 "dt = %.4g s, critical dt = %.4g s\n",
                 scene.c_str(), m.nodes.size(), m.bars.size(), static_cast<int>(m.cables.size()),
                 m.anchors.size(), m.bodies.size(), m.sensors.size(), m.phases.size(), m.dt, m.dt_critical);
+    if (m.sliding.step_limited > 0)
+      std::printf("%d sliding segments may not drain as far as min_segment_ratio allows: the step's bound holds them\n",
+                  m.sliding.step_limited);
     if (m.mass_scaling.target_dt > 0)
       std::printf("mass scaling to %.4g s: %.4g kg added (%.3g %% of the nodes' mass) on %d nodes\n",
                   m.mass_scaling.target_dt, m.mass_scaling.added_kg, 100 * m.mass_scaling.added_rel,

@@ -258,14 +258,20 @@ double solve(const Model& m, State& s, int c) {
       }
       if (rmax <= tol) break;
       ++iters;
-      // Thomas algorithm over points f+1 .. e-1 (the solution overwrites res).
+      // Thomas algorithm over points f+1 .. e-1 (the solution overwrites res). A sticking
+      // point's row is the identity with a zero right-hand side and no coupling, so the
+      // system falls apart into the runs of slipping points: only their rows are worked
+      // (the divisions form a serial chain, the solve's cost).
       for (int k = f + 2; k < e; ++k) {
+        if (st.lo[k] == 0) continue;  // no coupling to the previous row: nothing to eliminate
         const double w = st.lo[k] / st.di[k - 1];
         st.di[k] -= w * st.up[k - 1];
         st.res[k] -= w * st.res[k - 1];
       }
-      st.res[e - 1] /= st.di[e - 1];
-      for (int k = e - 2; k > f; --k) st.res[k] = (st.res[k] - st.up[k] * st.res[k + 1]) / st.di[k];
+      for (int k = e - 1; k > f; --k) {
+        if (slip[k] != 1 && slip[k] != -1) continue;  // sticking: its solution is its zero
+        st.res[k] = (st.res[k] - (k + 1 < e ? st.up[k] * st.res[k + 1] : 0.0)) / st.di[k];
+      }
       bool finite = true;
       for (int k = f + 1; k < e; ++k) finite = finite && std::isfinite(st.res[k]);
       if (!finite) break;  // degenerate geometry: keep the last iterate
