@@ -224,11 +224,12 @@ double solve(const Model& m, State& s, int c) {
     for (int it = 0; it < 40; ++it) {
       double rmax = 0;
       for (int k = f; k < e; ++k) {
-        const double l = rest_of(k);
-        st.work[k] = tension(k, l);                         // T_k
+        const double l = rest_of(k), inv = 1 / l;  // one division per segment
+        const bool taut = len[k] > l;
+        st.work[k] = taut ? ea * (len[k] - l) * inv : 0.0;  // T_k
         // dT_k/dl_k; a slack segment keeps a tiny stiffness so the Jacobian stays regular
         // when two points drain one segment into slack neighbours (semi-smooth Newton).
-        st.dT[k] = -ea * std::max(len[k], l) / (l * l) * (len[k] > l ? 1.0 : 1e-6);
+        st.dT[k] = -ea * std::max(len[k], l) * inv * inv * (taut ? 1.0 : 1e-6);
       }
       const double* T = st.work.data();
       const double* D = st.dT.data();
@@ -262,15 +263,20 @@ double solve(const Model& m, State& s, int c) {
       // point's row is the identity with a zero right-hand side and no coupling, so the
       // system falls apart into the runs of slipping points: only their rows are worked
       // (the divisions form a serial chain, the solve's cost).
-      for (int k = f + 2; k < e; ++k) {
-        if (st.lo[k] == 0) continue;  // no coupling to the previous row: nothing to eliminate
-        const double w = st.lo[k] / st.di[k - 1];
-        st.di[k] -= w * st.up[k - 1];
-        st.res[k] -= w * st.res[k - 1];
+      // One division per row: the pivots' inverses (in work, free once T is assembled).
+      double* inv_di = st.work.data();
+      for (int k = f + 1; k < e; ++k) {
+        if (slip[k] != 1 && slip[k] != -1) continue;  // sticking: no row to work
+        if (st.lo[k] != 0) {  // coupled to the previous row: eliminate it
+          const double w = st.lo[k] * inv_di[k - 1];
+          st.di[k] -= w * st.up[k - 1];
+          st.res[k] -= w * st.res[k - 1];
+        }
+        inv_di[k] = 1 / st.di[k];
       }
       for (int k = e - 1; k > f; --k) {
         if (slip[k] != 1 && slip[k] != -1) continue;  // sticking: its solution is its zero
-        st.res[k] = (st.res[k] - (k + 1 < e ? st.up[k] * st.res[k + 1] : 0.0)) / st.di[k];
+        st.res[k] = (st.res[k] - (k + 1 < e ? st.up[k] * st.res[k + 1] : 0.0)) * inv_di[k];
       }
       bool finite = true;
       for (int k = f + 1; k < e; ++k) finite = finite && std::isfinite(st.res[k]);
