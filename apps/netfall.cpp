@@ -143,6 +143,8 @@ int main(int argc, char** argv) {
                                        "\"mass scaling\", \"sliding solver\", \"ring law\"");
   accuracy->add_flag("--force", force, "overwrite an existing study folder");
   accuracy->add_flag("--quiet", quiet, "no progress output");
+  bool recompute = false;
+  accuracy->add_flag("--recompute", recompute, "no runs: read DIR/accuracy.json, compute its errors again, rewrite");
 
   try {
     app.parse(argc, argv);
@@ -153,7 +155,7 @@ int main(int argc, char** argv) {
   if (*run) return cmd_run(scene, out, sets, force, quiet, profile);
   if (*render) return nf::app::cmd_render(dir, view, every, size, movie);
   if (*report) return nf::app::cmd_report(dir, test);
-  if (*accuracy) return nf::app::cmd_study_accuracy(scene, out, sets, only, force, quiet);
+  if (*accuracy) return nf::app::cmd_study_accuracy(scene, out, sets, only, force, quiet, recompute);
   if (*certify) return nf::app::cmd_certify(scene, test, energy, out, sets, force, quiet, movie);
   return 2;
 }

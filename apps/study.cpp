@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "io/json_file.h"
 #include "model/builder.h"
 #include "procedures/runner.h"
 #include "scene/reader.h"
@@ -36,7 +37,7 @@ std::string pct(double e) {
 }  // namespace
 
 int cmd_study_accuracy(const std::string& scene, std::string out, const std::vector<std::string>& sets,
-                       const std::vector<std::string>& only, bool force, bool quiet) {
+                       const std::vector<std::string>& only, bool force, bool quiet, bool recompute) {
   Model base;
   try {
     base = load_model(scene, sets);
@@ -60,7 +61,15 @@ int cmd_study_accuracy(const std::string& scene, std::string out, const std::vec
   }
   if (out.empty()) out = (fs::path("runs") / (fs::path(scene).stem().string() + "_accuracy")).string();
   try {
-    prepare_run_folder(out, force);
+    std::vector<study::Outcome> rows;
+    std::vector<std::string> base = sets;
+    if (recompute) {
+      // The table of an earlier study, its errors and front computed again: no run.
+      const nlohmann::json old = read_json((fs::path(out) / "accuracy.json").string());
+      rows = study::from_json(old.at("settings"));
+      base = old.value("overrides", std::vector<std::string>{});
+    } else {
+      prepare_run_folder(out, force);
     const bool tty = isatty(2);
     auto on = [&](const study::Outcome& o, int i, int n) {
       if (quiet) return;
@@ -69,13 +78,14 @@ int cmd_study_accuracy(const std::string& scene, std::string out, const std::vec
                    o.setting.label.c_str(), o.status.c_str(), o.wall_s,
                    e == o.values.end() ? "-" : std::to_string(e->second).c_str());
     };
-    std::vector<study::Outcome> rows = study::run_accuracy(scene, sets, settings, on);
+      rows = study::run_accuracy(scene, sets, settings, on);
+    }
     // Written under temporary names, renamed when all three are complete.
     const fs::path dir(out);
     const std::string tag = ".tmp-" + std::to_string(getpid());
     const fs::path csv = dir / "accuracy.csv", js = dir / "accuracy.json", png = dir / "accuracy.png";
     write_text(dir / ("accuracy.csv" + tag), study::to_csv(rows));
-    nlohmann::json j = {{"scene", scene}, {"overrides", sets}, {"settings", study::to_json(rows)}};
+    nlohmann::json j = {{"scene", scene}, {"overrides", base}, {"settings", study::to_json(rows)}};
     write_text(dir / ("accuracy.json" + tag), j.dump(2));
     report::write_accuracy_chart(rows, "Accuracy against cost: " + fs::path(scene).stem().string(),
                                  (dir / ("accuracy.png" + tag)).string() + ".png");

@@ -7,8 +7,9 @@ namespace nf::app {
 
 // Runs the scene under the default accuracy sweep (restricted to the groups in only, when
 // given) and writes DIR/accuracy.csv, accuracy.json and accuracy.png (DIR default:
-// runs/<scene>_accuracy).
+// runs/<scene>_accuracy). recompute: no run, DIR/accuracy.json's table re-read and its
+// errors, front and files written again.
 int cmd_study_accuracy(const std::string& scene, std::string out, const std::vector<std::string>& sets,
-                       const std::vector<std::string>& only, bool force, bool quiet);
+                       const std::vector<std::string>& only, bool force, bool quiet, bool recompute);
 
 }  // namespace nf::app

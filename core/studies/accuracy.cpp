@@ -167,14 +167,16 @@ void compare(std::vector<Outcome>& rows) {
     };
     o.err_elongation = rel("elongation_m");
     o.err_height = rel("residual_height_m");
+    // Each sensor (device) against its own reference value, among those that carry at
+    // least a tenth of the largest reference value (the rest is noise on a small load).
     auto worst = [&](const char* prefix, double scale) {
       if (!(scale > 0)) return kNaN;
       double w = 0;
       for (const auto& [k, v] : ref.values) {
-        if (k.rfind(prefix, 0) != 0) continue;
+        if (k.rfind(prefix, 0) != 0 || std::abs(v) < 0.1 * scale) continue;
         const auto b = o.values.find(k);
         if (b == o.values.end()) return kNaN;
-        w = std::max(w, std::abs(b->second - v) / scale);
+        w = std::max(w, std::abs(b->second - v) / std::abs(v));
       }
       return w;
     };
@@ -248,6 +250,29 @@ nlohmann::json to_json(const std::vector<Outcome>& rows) {
     a.push_back(std::move(r));
   }
   return a;
+}
+
+std::vector<Outcome> from_json(const nlohmann::json& settings) {
+  std::vector<Outcome> rows;
+  for (const auto& r : settings) {
+    Outcome o;
+    o.setting.group = r.at("group").get<std::string>();
+    o.setting.label = r.at("label").get<std::string>();
+    o.setting.sets = r.at("overrides").get<std::vector<std::string>>();
+    o.status = r.at("status").get<std::string>();
+    o.message = r.value("message", "");
+    o.dt = r.value("dt_s", 0.0);
+    o.wall_s = r.value("wall_s", 0.0);
+    o.time_factor = r.value("time_factor", 0.0);
+    o.balance_error = r["balance_error_rel"].is_number() ? r["balance_error_rel"].get<double>() : kNaN;
+    o.added_mass_rel = r.value("added_mass_rel", 0.0);
+    o.values = r.at("values").get<std::map<std::string, double>>();
+    o.reference = r.value("reference", false);
+    rows.push_back(std::move(o));
+  }
+  if (rows.empty() || !rows.front().reference) throw std::runtime_error("the study's first setting is not its reference");
+  compare(rows);
+  return rows;
 }
 
 }  // namespace nf::study

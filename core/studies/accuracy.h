@@ -30,8 +30,9 @@ struct Outcome {
   // Results: "elongation_m", "residual_height_m", "sensor:<name>" [N], "device:<name>" [m].
   std::map<std::string, double> values;
   // Errors against the reference [-]: elongation and height relative to the reference
-  // value; sensors (devices) the largest difference over the reference's largest peak
-  // tension (elongation); max: the largest of the four. NaN when not available.
+  // value; sensors (devices) the largest relative difference over those carrying at least
+  // a tenth of the reference's largest peak tension (elongation); max: the largest of the
+  // four. NaN when not available.
   double err_elongation, err_height, err_sensors, err_devices, err_max;
   bool reference = false;  // the finest setting, the others' yardstick
   bool pareto = false;     // no other setting is both faster and more accurate
@@ -59,6 +60,9 @@ void compare(std::vector<Outcome>& rows);
 // balance, added mass, errors, pareto, then every result value (column per quantity).
 std::string to_csv(const std::vector<Outcome>& rows);
 nlohmann::json to_json(const std::vector<Outcome>& rows);
+// The rows of to_json back (the errors and the front computed again): a study's table
+// re-read, e.g. after the error measure changed. Throws on a malformed table.
+std::vector<Outcome> from_json(const nlohmann::json& settings);
 
 // The result quantities of a run's summary.json (what the errors compare), from the first
 // impact phase on: the largest elongation, the last residual height, every sensor's peak

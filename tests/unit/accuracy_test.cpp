@@ -70,12 +70,15 @@ TEST(AccuracyStudy, ErrorsAndParetoFrontMatchAHandComputation) {
                                row("B", 2, 1.05, 2.0, 100, 52, 0.5), row("C", 3, 1.2, 2.1, 100, 50, 0.4),
                                row("D", 0.5, 1.0, 2.0, 100, 50, 0.5, "unstable")};
   rows[0].reference = true;
+  // A sensor under a tenth of the largest reference peak is noise: A's tenfold S3 counts not.
+  rows[0].values["sensor:S3"] = 5;
+  for (size_t i = 1; i < rows.size(); ++i) rows[i].values["sensor:S3"] = i == 1 ? 50 : 5;
   nf::study::compare(rows);
   EXPECT_DOUBLE_EQ(rows[0].err_max, 0);
   EXPECT_NEAR(rows[1].err_elongation, 0.1, 1e-12);
-  EXPECT_NEAR(rows[1].err_sensors, 10.0 / 100, 1e-12);  // over the largest reference peak
+  EXPECT_NEAR(rows[1].err_sensors, 10.0 / 100, 1e-12);  // S1 against its own peak; S3 ignored
   EXPECT_NEAR(rows[1].err_max, 0.1, 1e-12);
-  EXPECT_NEAR(rows[2].err_sensors, 2.0 / 100, 1e-12);
+  EXPECT_NEAR(rows[2].err_sensors, 2.0 / 50, 1e-12);
   EXPECT_NEAR(rows[2].err_max, 0.05, 1e-12);
   EXPECT_NEAR(rows[3].err_height, 0.05, 1e-12);
   EXPECT_NEAR(rows[3].err_devices, 0.1 / 0.5, 1e-12);
@@ -86,6 +89,13 @@ TEST(AccuracyStudy, ErrorsAndParetoFrontMatchAHandComputation) {
   EXPECT_TRUE(rows[2].pareto);   // between them
   EXPECT_FALSE(rows[3].pareto);  // slower and less accurate than A and B
   EXPECT_FALSE(rows[4].pareto);
+  // The table read back gives the same errors and front.
+  const auto back = nf::study::from_json(nf::study::to_json(rows));
+  ASSERT_EQ(back.size(), rows.size());
+  for (size_t i = 0; i < rows.size(); ++i) {
+    EXPECT_EQ(back[i].pareto, rows[i].pareto);
+    EXPECT_TRUE(back[i].err_max == rows[i].err_max || (std::isnan(back[i].err_max) && std::isnan(rows[i].err_max)));
+  }
   // The CSV: a header and one line per setting; the column after "reference" marks the front.
   const std::string csv = nf::study::to_csv(rows);
   std::istringstream in(csv);
