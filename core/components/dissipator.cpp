@@ -96,8 +96,7 @@ void build(Table& root, ModelBuilder& b) {
     if (n0 < 0 || n1 < 0 || !ok) continue;
     const double dist = (b.m.nodes.x0[n1] - b.m.nodes.x0[n0]).norm();
     if (!(dist > 0)) {
-      t.error("points", "'" + pts[0] + "' -> '" + pts[1] +
-                            "' has zero length: the two points coincide");
+      t.error("points", quoted(pts[0]) + " -> " + quoted(pts[1]) + " has zero length: the two points coincide");
       continue;
     }
     const double rest = has_len ? len_in : dist;

@@ -294,7 +294,7 @@ void build(Table& root, ModelBuilder& b) {
     if (ti < 0) {
       std::string known = "R275, R350";
       for (const RingType& s : scene_types) known += ", " + s.name;
-      t.error("type", "unknown ring type '" + type + "' (known: " + known + ")");
+      t.error("type", "unknown ring type " + quoted(type) + " (known: " + known + ")");
       continue;
     }
     const double pitch_u = rn.types[ti].diameter / kSqrt2;  // [m] lattice spacing along u
@@ -387,7 +387,7 @@ void build(Table& root, ModelBuilder& b) {
         if (n == 0) continue;
         const std::string nn = node_name(net.name, i, j);
         if (b.find_node(nn) >= 0) {
-          t.error("name", "a node named '" + nn + "' already exists: choose another net name");
+          t.error("name", "a node named " + quoted(nn) + " already exists: choose another net name");
           ok = false;
           break;
         }

@@ -117,8 +117,10 @@ TEST(BarrierScenes, BarrierABuildsWithThePublishedValues) {
     EXPECT_DOUBLE_EQ(m.dissipators.stroke[d], 2.5) << n;
     EXPECT_EQ(m.dissipators.exhausts[d], 0) << n;  // blockage
   }
-  // Sensors S1-S9.
-  ASSERT_EQ(m.sensors.size(), 9);
+  // Sensors S1-S9, and the block's force (the net's pull on it, what its accelerometers see).
+  ASSERT_EQ(m.sensors.size(), 10);
+  EXPECT_EQ(m.sensors.name[9], "block");
+  EXPECT_EQ(m.sensors.kind[9], SensorKind::kBoulderForce);
   for (int k = 1; k <= 9; ++k) {
     bool found = false;
     for (const std::string& n : m.sensors.name) found = found || n == "S" + std::to_string(k);
