@@ -134,10 +134,11 @@ struct ContactSet {
 
 // kBoulderForce: the magnitude of the force the barrier exerts on a boulder (contacts and
 // ground: its total force without its weight) [N].
-enum class SensorKind { kBarTension, kSlidingTension, kAnchorReaction, kBoulderForce };
+// kDissipatorForce, kClipForce: the device's or the clip's tension [N].
+enum class SensorKind { kBarTension, kSlidingTension, kAnchorReaction, kBoulderForce, kDissipatorForce, kClipForce };
 struct Sensors {
   std::vector<SensorKind> kind;   // (n_sensor)
-  std::vector<int> index;         // (n_sensor) bar, sliding segment, anchor or boulder index
+  std::vector<int> index;         // (n_sensor) bar, sliding segment, anchor, boulder, device or clip index
   std::vector<std::string> name;  // (n_sensor) cold
   int size() const { return static_cast<int>(kind.size()); }
 };

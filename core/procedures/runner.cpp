@@ -171,6 +171,8 @@ RunResult run(const Model& m, const RunOptions& opt) {
         case SensorKind::kBarTension: sensor_val[k] = s.tension[i]; break;
         case SensorKind::kSlidingTension: sensor_val[k] = s.slide.tension[i]; break;
         case SensorKind::kAnchorReaction: sensor_val[k] = s.reaction[i].norm(); break;
+        case SensorKind::kDissipatorForce: sensor_val[k] = s.dissipator.force[i]; break;
+        case SensorKind::kClipForce: sensor_val[k] = s.clip.force[i]; break;
         case SensorKind::kBoulderForce:
           sensor_val[k] = s.active[i] ? (s.bf[i] - (m.has(kGravity) ? Vec3(m.bodies.mass[i] * m.gravity) : Vec3::Zero())).norm() : 0.0;
           break;

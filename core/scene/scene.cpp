@@ -197,11 +197,10 @@ void read_sensors(Table& root, ModelBuilder& b) {
   for (Table& t : root.tables("sensor")) {
     const std::string name = t.req_string("name");
     const bool on_cable = t.has("cable"), on_anchor = t.has("anchor"), on_boulder = t.has("boulder");
-    if (on_cable + on_anchor + on_boulder != 1) {
-      t.error("cable", "a sensor names exactly one of 'cable' (with 'segment'), 'anchor' or 'boulder'");
-      t.string("cable", "");
-      t.string("anchor", "");
-      t.string("boulder", "");
+    const bool on_device = t.has("dissipator"), on_clip = t.has("clip");
+    if (on_cable + on_anchor + on_boulder + on_device + on_clip != 1) {
+      t.error("cable", "a sensor names exactly one of 'cable' (with 'segment'), 'anchor', 'boulder', 'dissipator' or 'clip'");
+      for (const char* k : {"cable", "anchor", "boulder", "dissipator", "clip"}) t.string(k, "");
       t.integer("segment", 0, -1000000, 1000000);
       t.finish();
       continue;
@@ -230,6 +229,21 @@ void read_sensors(Table& root, ModelBuilder& b) {
       if (!b.claim_name(t, "name", "sensor", name)) continue;
       b.m.sensors.kind.push_back(ci >= 0 ? SensorKind::kBarTension : SensorKind::kSlidingTension);
       b.m.sensors.index.push_back(ci >= 0 ? b.m.cables[ci].first_bar + k : b.m.sliding.first[si] + k);
+    } else if (on_device || on_clip) {
+      const char* key = on_device ? "dissipator" : "clip";
+      const std::string n = t.req_string(key);
+      t.finish();
+      const std::vector<std::string>& names = on_device ? b.m.dissipators.name : b.m.clips.name;
+      int i = -1;
+      for (int k = 0; k < static_cast<int>(names.size()); ++k)
+        if (names[k] == n) i = k;
+      if (i < 0) {
+        t.error(key, std::string("unknown ") + key + " " + quoted(n));
+        continue;
+      }
+      if (!b.claim_name(t, "name", "sensor", name)) continue;
+      b.m.sensors.kind.push_back(on_device ? SensorKind::kDissipatorForce : SensorKind::kClipForce);
+      b.m.sensors.index.push_back(i);
     } else if (on_boulder) {
       const std::string bname = t.req_string("boulder");
       t.finish();

@@ -609,6 +609,31 @@ TEST(DissipatorDynamic, DropSceneThroughTheRunner) {
   EXPECT_EQ(r.summary["energy"]["brakes_J"].get<double>(), s.energy.brakes);
 }
 
+// A force sensor on the device reads its tension: its peak is the closed-form force at the
+// stop, Fy + K2 (u_max - Fy / K1); one naming an unknown device is an error with the key.
+TEST(DissipatorDynamic, SensorReadsTheDeviceForce) {
+  SceneDoc doc = SceneDoc::load(std::string(NETFALL_SOURCE_DIR) + "/tests/scenes/dissipator_drop.toml");
+  const std::string text = doc.text() + "\n[[sensor]]\nname = \"F\"\ndissipator = \"brake\"\n";
+  const Model m = build_model(SceneDoc::parse(text, "drop_sensor.toml"));
+  const RunResult r = run(m, RunOptions{});
+  ASSERT_TRUE(r.completed) << r.message;
+  const double w = 3000 * 9.81, ey = kFy * kFy / (2 * kK1);
+  const double a = kK2 / 2, b = kFy - w, c = ey - w * kFy / kK1;
+  const double x = (-b + std::sqrt(b * b - 4 * a * c)) / (2 * a);
+  const double f_max = kFy + kK2 * x;
+  double peak = 0;
+  for (const auto& p : r.summary["phases"]) peak = std::max(peak, p["sensors"]["F"]["max_tension_N"].get<double>());
+  EXPECT_NEAR(peak, f_max, 1e-3 * f_max);
+  const std::string bad = doc.text() + "\n[[sensor]]\nname = \"F\"\ndissipator = \"nope\"\n";
+  try {
+    build_model(SceneDoc::parse(bad, "drop_sensor.toml"));
+    FAIL() << "expected a SceneError";
+  } catch (const SceneError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("sensor[0].dissipator: unknown dissipator \"nope\""), std::string::npos) << msg;
+  }
+}
+
 // ------------------------------------------------------------------ kernel cost
 
 TEST(DissipatorKernel, CostPerDeviceStep) {
