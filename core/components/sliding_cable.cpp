@@ -392,15 +392,21 @@ double solve(const Model& m, State& s, int c) {
     }
     released = work - (e1 - e0);
     // Honesty check of the solve: how far the committed state is from the capstan law.
-    double v = 0;
+    double v = 0, vb = 0;
     for (int k = f + 1; k < e; ++k) {
       if (sc.mu[k] < 0) continue;
       const double tl = tension(k - 1, rest_of(k - 1)), th = tension(k, rest_of(k));
-      v = std::max(v, std::max(th - ex[k] * tl, tl - ex[k] * th));
+      const double vk = std::max(th - ex[k] * tl, tl - ex[k] * th);
+      // A point whose draining side is at its minimum length holds by construction.
+      const bool at_bound = (th > tl && rest_of(k - 1) <= sc.rest_min[k - 1] * (1 + 1e-9)) ||
+                            (tl > th && rest_of(k) <= sc.rest_min[k] * (1 + 1e-9));
+      if (at_bound) vb = std::max(vb, vk);
+      else v = std::max(v, vk);
     }
     const double rel = tmax > 0 ? v / tmax : 0;
     ++st.solves;
     if (rel > 1e-3) ++st.unconverged;
+    if (tmax > 0 && vb / tmax > 1e-3) ++st.held_at_bound;
     st.worst_violation = std::max(st.worst_violation, rel);
   }
   // Commit: new unstretched lengths and forces.

@@ -36,6 +36,8 @@ struct SlidingCableState {
   int64_t unconverged = 0;       // of those, ending with the capstan law violated by more
                                  //   than 1e-3 of the cable's peak tension (caps, safeguards)
   double worst_violation = 0;    // [-] the largest such violation / peak tension
+  int64_t held_at_bound = 0;     // solves with a point off the law because the segment it
+                                 //   drains is at its minimum length (held by construction)
   // Scratch, sized once (no allocation in a step).
   std::vector<double> len, dT, ex, sigma, res, lo, di, up, work;  // (n_seg)
   std::vector<Vec3> dir;         // (n_seg)

@@ -546,12 +546,14 @@ RunResult run(const Model& m, const RunOptions& opt) {
     // Segments that may not drain as far as min_segment_ratio allows: the step's bound.
     j["sliding_step_limited_segments"] = m.sliding.step_limited;
     j["sliding_unconverged"] = s.slide.unconverged;
+    j["sliding_held_at_bound"] = s.slide.held_at_bound;
     j["sliding_worst_violation"] = s.slide.worst_violation;
     if (s.slide.solves > 0 && s.slide.unconverged > s.slide.solves / 100) {
-      char buf[256];
+      char buf[384];
       std::snprintf(buf, sizeof buf,
                     "sliding cables: %lld of %lld solves that moved material ended with the capstan law "
-                    "violated by more than 0.1 %% of the cable's peak tension (worst %.3g times it)",
+                    "violated by more than 0.1 %% of the cable's peak tension (worst %.3g times it; points "
+                    "held at a segment's minimum length not counted)",
                     static_cast<long long>(s.slide.unconverged), static_cast<long long>(s.slide.solves),
                     s.slide.worst_violation);
       warnings.push_back(buf);
