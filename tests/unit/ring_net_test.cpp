@@ -403,7 +403,7 @@ ultimate_tension = 20e3
     return msg.find(part) != std::string::npos;
   };
   std::string e = scene_error(scene(1, 1, "R300", {}));
-  EXPECT_TRUE(has(e, "ring_net[0].type: unknown ring type 'R300' (known: R275, R350)")) << e;
+  EXPECT_TRUE(has(e, "ring_net[0].type: unknown ring type \"R300\" (known: R275, R350)")) << e;
   e = scene_error(scene(1, 1, "mine", {}, own + "side_hardening = 1e12\n"));
   EXPECT_TRUE(has(e, "ring_type[0].side_hardening: expected a post-yield stiffness below")) << e;
   std::string zero = own;
@@ -430,7 +430,7 @@ ultimate_tension = 20e3
   e = scene_error(two);
   EXPECT_TRUE(has(e, "ring_net name \"net\" is already used")) << e;
   e = scene_error(scene(1, 1, "R275", {}, "[[point]]\nname = \"net[1,1]\"\nposition = [9.0, 9.0, 9.0]\nmass = 1.0\n"));
-  EXPECT_TRUE(has(e, "a node named 'net[1,1]' already exists")) << e;
+  EXPECT_TRUE(has(e, "a node named \"net[1,1]\" already exists")) << e;
   // Generated nodes can be anchored and named by other components.
   EXPECT_EQ(scene_error(scene(1, 1, "R275", {"net[0,0]", "net[1,1]"})), "");
   e = scene_error(scene(1, 1, "R275", {"net[2,0]"}));
