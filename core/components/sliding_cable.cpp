@@ -150,6 +150,7 @@ void init_state(const Model& m, State& s) {
   st.slipped.assign(n, 0.0);
   for (auto* v : {&st.len, &st.dT, &st.ex, &st.sigma, &st.res, &st.lo, &st.di, &st.up, &st.work}) v->assign(n, 0.0);
   st.dir.assign(n, Vec3::Zero());
+  st.flips.assign(n, 0);
 }
 
 double solve(const Model& m, State& s, int c) {
@@ -206,14 +207,16 @@ double solve(const Model& m, State& s, int c) {
   // [N] relative to the peak tension, floored at the round-off of EA (L - l) / l.
   const double tol = sc.tolerance * tmax + 100 * std::numeric_limits<double>::epsilon() * ea;
   // Warm start from the previous step's slipping points (held ones start free again).
-  for (int k = f + 1; k < e; ++k)
+  for (int k = f + 1; k < e; ++k) {
     if (slip[k] == 2 || sc.mu[k] < 0) slip[k] = 0;
+    st.flips[k] = 0;
+  }
   int iters = 0;
   bool dirty = false;  // the active set changed since the last solve
   for (int k = f + 1; k < e && !dirty; ++k) dirty = slip[k] != 0;
   for (int pass = 0; pass < 16; ++pass) {
     for (int k = f + 1; k < e; ++k) {
-      if (sc.mu[k] < 0 || slip[k] != 0) continue;
+      if (sc.mu[k] < 0 || slip[k] != 0 || st.flips[k] >= 2) continue;
       const double tl = tension(k - 1, rest_of(k - 1)), th = tension(k, rest_of(k));
       if (th > ex[k] * tl + tol) slip[k] = 1, dirty = true;
       else if (tl > ex[k] * th + tol) slip[k] = -1, dirty = true;
@@ -312,6 +315,7 @@ double solve(const Model& m, State& s, int c) {
       if ((slip[k] == 1 && sig[k] < 0) || (slip[k] == -1 && sig[k] > 0)) {
         slip[k] = 0;
         sig[k] = 0;
+        ++st.flips[k];
         dirty = true;
       }
   }

@@ -41,6 +41,7 @@ struct SlidingCableState {
   // Scratch, sized once (no allocation in a step).
   std::vector<double> len, dT, ex, sigma, res, lo, di, up, work;  // (n_seg)
   std::vector<Vec3> dir;         // (n_seg)
+  std::vector<int8_t> flips;     // (n_seg) wrong-direction resets of point k in this solve
 };
 
 }  // namespace nf
