@@ -5,7 +5,6 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 
 #include "io/json_file.h"
 #include "model/builder.h"
@@ -19,13 +18,6 @@ namespace nf::app {
 namespace {
 
 namespace fs = std::filesystem;
-
-void write_text(const fs::path& p, const std::string& s) {
-  std::ofstream o(p, std::ios::binary | std::ios::trunc);
-  o << s;
-  o.flush();
-  if (!o) throw std::runtime_error(p.string() + ": cannot write the file");
-}
 
 std::string pct(double e) {
   if (!std::isfinite(e)) return "-";
@@ -62,36 +54,32 @@ int cmd_study_accuracy(const std::string& scene, std::string out, const std::vec
   if (out.empty()) out = (fs::path("runs") / (fs::path(scene).stem().string() + "_accuracy")).string();
   try {
     std::vector<study::Outcome> rows;
-    std::vector<std::string> base = sets;
+    std::vector<std::string> overrides = sets;  // the study's own, for the JSON
     if (recompute) {
       // The table of an earlier study, its errors and front computed again: no run.
       const nlohmann::json old = read_json((fs::path(out) / "accuracy.json").string());
       rows = study::from_json(old.at("settings"));
-      base = old.value("overrides", std::vector<std::string>{});
+      overrides = old.value("overrides", std::vector<std::string>{});
     } else {
       prepare_run_folder(out, force);
-    const bool tty = isatty(2);
-    auto on = [&](const study::Outcome& o, int i, int n) {
-      if (quiet) return;
-      const auto e = o.values.find("elongation_m");
-      std::fprintf(stderr, "%s[%d/%d] %-20s %-10s wall %7.2f s  elongation %s m\n", tty ? "\r" : "", i + 1, n,
-                   o.setting.label.c_str(), o.status.c_str(), o.wall_s,
-                   e == o.values.end() ? "-" : std::to_string(e->second).c_str());
-    };
+      auto on = [&](const study::Outcome& o, int i, int n) {
+        if (quiet) return;
+        const auto e = o.values.find("elongation_m");
+        std::fprintf(stderr, "[%d/%d] %-20s %-10s wall %7.2f s  elongation %s m\n", i + 1, n,
+                     o.setting.label.c_str(), o.status.c_str(), o.wall_s,
+                     e == o.values.end() ? "-" : std::to_string(e->second).c_str());
+      };
       rows = study::run_accuracy(scene, sets, settings, on);
     }
-    // Written under temporary names, renamed when all three are complete.
-    const fs::path dir(out);
-    const std::string tag = ".tmp-" + std::to_string(getpid());
-    const fs::path csv = dir / "accuracy.csv", js = dir / "accuracy.json", png = dir / "accuracy.png";
-    write_text(dir / ("accuracy.csv" + tag), study::to_csv(rows));
-    nlohmann::json j = {{"scene", scene}, {"overrides", base}, {"settings", study::to_json(rows)}};
-    write_text(dir / ("accuracy.json" + tag), j.dump(2));
-    report::write_accuracy_chart(rows, "Accuracy against cost: " + fs::path(scene).stem().string(),
-                                 (dir / ("accuracy.png" + tag)).string() + ".png");
-    fs::rename(dir / ("accuracy.csv" + tag), csv);
-    fs::rename(dir / ("accuracy.json" + tag), js);
-    fs::rename(dir / ("accuracy.png" + tag + ".png"), png);
+    // The chart (what can fail) first, under a temporary name; the table and the JSON are
+    // written atomically; the chart is renamed into place last.
+    const fs::path dir(out), png = dir / "accuracy.png";
+    const fs::path png_tmp = dir / (".accuracy.png.tmp-" + std::to_string(getpid()) + ".png");
+    report::write_accuracy_chart(rows, "Accuracy against cost: " + fs::path(scene).stem().string(), png_tmp.string());
+    write_text_atomic((dir / "accuracy.csv").string(), study::to_csv(rows));
+    write_json_atomic((dir / "accuracy.json").string(),
+                      {{"scene", scene}, {"overrides", overrides}, {"settings", study::to_json(rows)}});
+    fs::rename(png_tmp, png);
     std::printf("%-20s %-14s %-10s %9s %8s %8s %8s %8s %8s %8s  %s\n", "setting", "group", "status", "wall [s]",
                 "tf", "elong %", "height %", "sensor %", "device %", "max %", "pareto");
     for (const study::Outcome& o : rows)

@@ -476,21 +476,19 @@ int limit_shortening(Model& m) {
   const int n = m.nodes.size();
   double kc = 0, zeta = 0;
   const std::vector<double> all = node_omega2(m, &kc, &zeta);
-  std::vector<double> inv_mass(n), own(n, 0.0);
-  for (int i = 0; i < n; ++i) inv_mass[i] = m.nodes.mass[i] > 0 ? 1.0 / m.nodes.mass[i] : 0;
-  for (int a = 0; a < m.anchors.size(); ++a)
-    if (!(m.anchors.release_force[a] < kInf)) inv_mass[m.anchors.node[a]] = 0;
-  stiffness(m, inv_mass, own);
-  // dt_i = 2 / sqrt(w_i) (sqrt(1 + z^2) - z) >= dt  <=>  w_i <= limit.
-  const double d = 2 * (std::sqrt(1 + zeta * zeta) - zeta) / m.dt;
+  std::vector<double> own(n, 0.0);  // the sliding segments' share of each node's bound
+  stiffness(m, free_inv_mass(m), own);
+  // dt_i = 2 / sqrt(w_i) dashpot_factor(z) >= dt  <=>  w_i <= limit.
+  const double d = 2 * dashpot_factor(zeta) / m.dt;
   const double limit = d * d;
-  // Each node's sliding terms may grow by the factor g_i; EA / l grows as l0 / l.
+  // Each node's sliding terms may grow by the factor g_i; EA / l grows as l0 / l. A node
+  // that never moves has no sliding terms (own = 0) and sets no limit.
   std::vector<double> g(n, kInf);
   for (int i = 0; i < n; ++i)
     if (own[i] > 0) g[i] = std::max(1.0, (limit - (all[i] - own[i])) / own[i]);
   int raised = 0;
   for (int k = 0; k < sc.segments(); ++k) {
-    const double gk = std::min(inv_mass[sc.n0[k]] > 0 ? g[sc.n0[k]] : kInf, inv_mass[sc.n1[k]] > 0 ? g[sc.n1[k]] : kInf);
+    const double gk = std::min(g[sc.n0[k]], g[sc.n1[k]]);
     if (!(gk < kInf)) continue;
     const double lmin = sc.rest0[k] / gk;
     if (lmin > sc.rest_min[k]) {

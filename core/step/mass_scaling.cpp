@@ -20,7 +20,7 @@ void scale_masses(Model& m, double target_dt) {
   for (int pass = 0; pass < 30; ++pass) {
     double kc = 0, zeta = 0;
     const std::vector<double> w2 = node_omega2(m, &kc, &zeta);
-    const double damp = std::sqrt(1 + zeta * zeta) - zeta;  // the dashpot's shortening
+    const double damp = dashpot_factor(zeta);
     bool changed = false;
     for (int i = 0; i < n; ++i) {
       if (!(w2[i] > 0) || !(m.nodes.mass[i] > 0)) continue;

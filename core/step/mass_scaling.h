@@ -7,9 +7,8 @@
 
 namespace nf {
 
-
-// Scales m.nodes.mass in place and records it in m.mass_scaling (call before the State is made). Nodes that never move
-// are left alone; rigid bodies and posts keep their own masses.
+// Scales m.nodes.mass in place and records it in m.mass_scaling (call before the State is
+// made). Nodes that never move are left alone; rigid bodies and posts keep their masses.
 void scale_masses(Model& m, double target_dt);
 
 }  // namespace nf

@@ -6,12 +6,19 @@
 
 namespace nf {
 
-std::vector<double> node_omega2(const Model& m, double* kc_out, double* zeta_out) {
+std::vector<double> free_inv_mass(const Model& m) {
   const int n = m.nodes.size();
-  std::vector<double> inv_mass(n), omega2(n, 0.0);
+  std::vector<double> inv_mass(n);
   for (int i = 0; i < n; ++i) inv_mass[i] = m.nodes.mass[i] > 0 ? 1.0 / m.nodes.mass[i] : 0;
   for (int a = 0; a < m.anchors.size(); ++a)
     if (!(m.anchors.release_force[a] < kInf)) inv_mass[m.anchors.node[a]] = 0;  // never moves
+  return inv_mass;
+}
+
+std::vector<double> node_omega2(const Model& m, double* kc_out, double* zeta_out) {
+  const int n = m.nodes.size();
+  const std::vector<double> inv_mass = free_inv_mass(m);
+  std::vector<double> omega2(n, 0.0);
 
   for (const ComponentKind& k : component_kinds())
     if (k.stiffness && k.count && k.count(m) > 0) k.stiffness(m, inv_mass, omega2);
@@ -52,7 +59,7 @@ StableStep estimate_stable_step(const Model& m) {
     }
   if (r.omega2 > 0) {
     // The dashpot shortens the stable step: dt = 2/omega (sqrt(1 + z^2) - z).
-    r.dt_critical = 2 / std::sqrt(r.omega2) * (std::sqrt(1 + zeta * zeta) - zeta);
+    r.dt_critical = 2 / std::sqrt(r.omega2) * dashpot_factor(zeta);
   }
   if (r.node >= 0) {
     for (const ComponentKind& k : component_kinds())

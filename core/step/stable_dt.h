@@ -3,6 +3,7 @@
 // Gershgorin on the mass-scaled stiffness (sum over its elements of k/m_i + k/sqrt(m_i m_j),
 // exact for a uniform chain); contact adds its penalty stiffness to every node that can
 // touch a boulder, with the dashpot's reduction of the step. dt_crit = 2 / omega_max.
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,13 @@ struct StableStep {
 };
 
 StableStep estimate_stable_step(const Model& m);
+
+// 1 / mass [1/kg] of every node, 0 for a massless node or one an anchor holds for good:
+// the weights of the Gershgorin bound.
+std::vector<double> free_inv_mass(const Model& m);
+
+// The penalty dashpot's shortening of the stable step, dt = 2 / omega * this [-].
+inline double dashpot_factor(double zeta) { return std::sqrt(1 + zeta * zeta) - zeta; }
 
 // The Gershgorin bound omega^2 [1/s^2] of every node (0 for a node that never moves), and
 // the contact penalty [N/m] and damping ratio [-] it includes.

@@ -54,15 +54,13 @@ inline void kick(const Model& m, State& s, double h) {
   for (int i = 0; i < n; ++i) v[i] += (h * w[i]) * f[i];
   if (m.has(kBodies)) {
     for (int b = 0; b < m.bodies.size(); ++b) {
+      if (b == s.driven) {
+        // The driver cancels the body's force and torque: its work is brought in from outside.
+        s.energy.external -= h * s.bf[b].dot(s.bv[b]);
+        continue;
+      }
       s.bv[b] += (h / m.bodies.mass[b]) * s.bf[b];
       s.bL[b] += h * s.bt[b];
-    }
-    if (s.driven >= 0) {
-      // The driver cancels the body's force and torque: its work is brought in from outside.
-      const int b = s.driven;
-      s.bv[b] -= (h / m.bodies.mass[b]) * s.bf[b];
-      s.bL[b] -= h * s.bt[b];
-      s.energy.external -= h * s.bf[b].dot(s.bv[b]);
     }
     body_omega(m, s);
   }

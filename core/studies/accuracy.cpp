@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <limits>
 #include <set>
 #include <stdexcept>
 
@@ -14,8 +13,6 @@
 namespace nf::study {
 
 namespace {
-
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 std::string num(double x) {
   char b[32];
@@ -116,7 +113,6 @@ std::vector<Outcome> run_accuracy(const std::string& scene, const std::vector<st
   for (size_t i = 0; i < settings.size(); ++i) {
     Outcome o;
     o.setting = settings[i];
-    o.err_elongation = o.err_height = o.err_sensors = o.err_devices = o.err_max = kNaN;
     o.reference = i == 0;
     std::vector<std::string> sets = base_sets;
     sets.insert(sets.end(), o.setting.sets.begin(), o.setting.sets.end());

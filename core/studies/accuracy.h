@@ -5,12 +5,15 @@
 // elongation, residual height, peak sensor tensions, dissipator elongations. The result
 // is a table (CSV, JSON) and a Pareto front of error against wall time.
 #include <functional>
+#include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 namespace nf::study {
+
+inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 struct Setting {
   std::string group;              // "dt", "mass scaling", "sliding solver", "ring law"
@@ -33,7 +36,7 @@ struct Outcome {
   // value; sensors (devices) the largest relative difference over those carrying at least
   // a tenth of the reference's largest peak tension (elongation); max: the largest of the
   // four. NaN when not available.
-  double err_elongation, err_height, err_sensors, err_devices, err_max;
+  double err_elongation = kNaN, err_height = kNaN, err_sensors = kNaN, err_devices = kNaN, err_max = kNaN;
   bool reference = false;  // the finest setting, the others' yardstick
   bool pareto = false;     // no other setting is both faster and more accurate
 };

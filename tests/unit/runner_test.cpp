@@ -8,6 +8,7 @@
 
 #include "model/builder.h"
 #include "scene/reader.h"
+#include "scene_snippets.h"
 
 namespace nf {
 namespace {
@@ -22,21 +23,7 @@ TEST(Runner, BlockThroughTheNetIsTakenOutOfTheHold) {
 [solver]
 dt = 1e-4
 gravity = [0.0, -9.81, 0.0]
-[[point]]
-name = "a"
-position = [0.0, 0.0, 0.0]
-[[point]]
-name = "b"
-position = [2.0, 0.0, 0.0]
-[[anchor]]
-point = "a"
-[[anchor]]
-point = "b"
-[[cable]]
-name = "c"
-points = ["a", "b"]
-segments = 4
-diameter = 0.012
+)" + test::anchored_cable("[0.0, 0.0, 0.0]", "[2.0, 0.0, 0.0]", 4, 0.012) + R"(
 [[boulder]]
 name = "block"
 shape = "sphere"
@@ -82,22 +69,7 @@ TEST(Runner, DrivenBoulderKeepsItsSpeedAndItsSensorReadsTheReaction) {
 [solver]
 dt = 2e-5
 gravity = [0.0, 0.0, 0.0]
-[[point]]
-name = "a"
-position = [-1.0, 0.0, 0.0]
-[[point]]
-name = "b"
-position = [1.0, 0.0, 0.0]
-[[anchor]]
-point = "a"
-[[anchor]]
-point = "b"
-[[cable]]
-name = "c"
-points = ["a", "b"]
-segments = 2
-diameter = 0.01
-linear_density = 0.5
+)" + test::anchored_cable("[-1.0, 0.0, 0.0]", "[1.0, 0.0, 0.0]", 2, 0.01, "linear_density = 0.5\n") + R"(
 [[boulder]]
 name = "block"
 shape = "sphere"
