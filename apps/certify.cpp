@@ -61,20 +61,21 @@ int frame_at(const std::vector<double>& times, double t) {
 // from the first impact phase and its relaxation settings from the equilibrium phases
 // around it, so the certified barrier is the one the scene describes. False: no impact.
 bool test_from_phases(SceneDoc& doc, bool quiet) {
-  // value_text gives TOML text: a string comes quoted ('impact' or "impact").
-  auto unquoted = [](std::string v) {
-    if (v.size() >= 2 && (v.front() == '\'' || v.front() == '"') && v.back() == v.front()) v = v.substr(1, v.size() - 2);
-    return v;
-  };
+  // The phases' names and types through the scene reader (validation comes later, with
+  // the whole document); the values copied stay TOML text (value_text).
   int impact = -1, eq_before = -1, eq_after = -1;
-  for (int k = 0;; ++k) {
-    const std::string p = "phase." + std::to_string(k) + ".";
-    if (doc.value_text(p + "name").empty()) break;
-    const std::string type = unquoted(doc.value_text(p + "type"));
-    if (type == "impact" && impact < 0) impact = k;
-    if (type == "equilibrium") {
-      if (impact < 0 && eq_before < 0) eq_before = k;
-      if (impact >= 0 && eq_after < 0) eq_after = k;
+  std::string impact_name;
+  {
+    Diagnostics scratch;
+    Table root = doc.root(&scratch);
+    std::vector<Table> phases = root.tables("phase");
+    for (int k = 0; k < static_cast<int>(phases.size()); ++k) {
+      const std::string type = phases[k].string("type", "dynamic");
+      if (type == "impact" && impact < 0) impact = k, impact_name = phases[k].string("name", "");
+      if (type == "equilibrium") {
+        if (impact < 0 && eq_before < 0) eq_before = k;
+        if (impact >= 0 && eq_after < 0) eq_after = k;
+      }
     }
   }
   if (impact < 0) return false;
@@ -91,8 +92,7 @@ bool test_from_phases(SceneDoc& doc, bool quiet) {
   copy(eq_after, "duration", "hold_time");
   copy(eq_after, "duration", "removal_time");
   if (!quiet)
-    std::printf("no [test] table: the launch comes from phase '%s'%s\n",
-                unquoted(doc.value_text("phase." + std::to_string(impact) + ".name")).c_str(),
+    std::printf("no [test] table: the launch comes from phase '%s'%s\n", impact_name.c_str(),
                 eq_before >= 0 ? ", the relaxation settings from the equilibrium before it" : "");
   return true;
 }
