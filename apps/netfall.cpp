@@ -74,6 +74,9 @@ int cmd_run(const std::string& scene, std::string out, const std::vector<std::st
                  r.message.c_str(), out.c_str());
     return kExitUnstable;
   }
+  // Where the physics left the models' range (ruptures, stroke, block through): always said.
+  if (j.contains("warnings"))
+    for (const auto& w : j["warnings"]) std::fprintf(stderr, "netfall run: warning: %s\n", w.get<std::string>().c_str());
   if (!quiet)
     std::printf("%s: %lld steps, %.4g s simulated in %.3f s (time factor %.3g), energy balance error %.3g %%\n"
                 "results in %s/ (run.h5, run.xdmf, summary.json)\n",

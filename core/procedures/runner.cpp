@@ -88,11 +88,24 @@ struct Watch {
   double rel() const { return scale > 0 ? max_err / scale : 0; }
 };
 
-// [m] How far the barrier reaches along the impact direction: its most downstream node.
-// A boulder whose hull is beyond it has gone through the net.
-double downstream_extent(const Model& m, const State& s, const Vec3& dir) {
+// Nodes nothing holds any more (1): the contact points of torn rings that belong to no
+// intact ring and to no other segment. They fly off with the boulder as debris.
+void mark_loose(const Model& m, const State& s, std::vector<uint8_t>& loose) {
+  const ContactSet& cs = m.contact_set;
+  loose.assign(m.nodes.size(), 1);
+  for (int p = 0; p < cs.segments(); ++p)
+    if (cs.seg_ring[p] < 0 || !s.ring.broken[cs.seg_ring[p]]) loose[cs.seg0[p]] = loose[cs.seg1[p]] = 0;
+  for (int n : cs.lone_node) loose[n] = 0;
+  for (int n = 0; n < m.nodes.size(); ++n)
+    if (s.inv_mass[n] == 0) loose[n] = 0;  // anchored
+}
+
+// [m] How far the barrier reaches along the impact direction: its most downstream node
+// that something still holds. A boulder whose hull is beyond it has gone through the net.
+double downstream_extent(const Model& m, const State& s, const Vec3& dir, const std::vector<uint8_t>& loose) {
   double far = -kInf;
-  for (int n = 0; n < m.nodes.size(); ++n) far = std::max(far, s.x[n].dot(dir));
+  for (int n = 0; n < m.nodes.size(); ++n)
+    if (!loose[n]) far = std::max(far, s.x[n].dot(dir));
   return far;
 }
 
@@ -229,6 +242,8 @@ RunResult run(const Model& m, const RunOptions& opt) {
   double h_nominal = measures::barrier_height(m, s.x, dir_imp);
   bool launched = false;
   std::vector<std::string> run_warnings;         // said during the run, for summary.json
+  std::vector<uint8_t> loose;                    // (n_node) 1: held by nothing (mark_loose)
+  int loose_at = -1;                             // s.ring.n_broken when loose was marked
   double wmax = 0;  // [N] largest node weight, the residual's scale
   for (int i = 0; i < m.nodes.size(); ++i) wmax = std::max(wmax, m.nodes.mass[i] * m.gravity.norm());
 
@@ -292,6 +307,7 @@ RunResult run(const Model& m, const RunOptions& opt) {
     if (m.posts.size() > 0) post::begin_phase(s);
     // What the run's initial force evaluation broke counts for the first phase.
     const int clips_before = m.clips.size() > 0 && k > 0 ? s.clip.n_broken : 0;
+    const int rings_before = m.rings.size() > 0 ? s.ring.n_broken : 0;
     const std::vector<double> plastic_start = s.dissipator.plastic;
     if (opt.progress) opt.progress->phase_start(p, k, static_cast<int>(m.phases.size()));
     const auto phase_wall0 = Clock::now();
@@ -346,9 +362,11 @@ RunResult run(const Model& m, const RunOptions& opt) {
           // A block that went through the net falls on for the rest of the hold: nothing
           // to settle, and seconds of steps. It is taken out (its energy booked as
           // external, like a removal) and the run says so.
-          const double far = downstream_extent(m, s, dir_imp);
+          if (s.ring.n_broken != loose_at) mark_loose(m, s, loose), loose_at = s.ring.n_broken;
+          const double far = downstream_extent(m, s, dir_imp, loose);
           for (int b = 0; b < m.bodies.size(); ++b) {
-            if (!s.active[b] || s.bx[b].dot(dir_imp) - m.bodies.shape[b].bound_radius <= far + 1.0) continue;
+            if (!s.active[b]) continue;
+            if (s.bx[b].dot(dir_imp) - m.bodies.shape[b].bound_radius <= far + 1.0) continue;
             sample_energy(m, s);
             const double e_before = s.energy.total();
             passed_out = true;
@@ -439,17 +457,30 @@ RunResult run(const Model& m, const RunOptions& opt) {
     // Boulders in the scene at the phase end: stopped (held by the net), or through it.
     double vb = 0;
     bool any = false, passed = false;
-    const double far = downstream_extent(m, s, dir_imp);
     for (int b = 0; b < m.bodies.size(); ++b) {
       if (!s.active[b]) continue;
       any = true;
       vb = std::max(vb, s.bv[b].norm());
-      passed = passed || s.bx[b].dot(dir_imp) - m.bodies.shape[b].bound_radius > far;
+      if (s.ring.n_broken != loose_at) mark_loose(m, s, loose), loose_at = s.ring.n_broken;
+      passed = passed || s.bx[b].dot(dir_imp) - m.bodies.shape[b].bound_radius > downstream_extent(m, s, dir_imp, loose);
     }
     if (passed_out) any = true, passed = true, vb = std::max(vb, v_out);
     pj["boulder_stopped"] = any ? nlohmann::json(vb < 0.5 && !passed) : nlohmann::json(nullptr);  // [m/s]
     pj["boulder_speed_m_s"] = any ? nlohmann::json(vb) : nlohmann::json(nullptr);
     pj["boulder_passed"] = any ? nlohmann::json(passed) : nlohmann::json(nullptr);
+    if (p.type == PhaseType::kImpact && any) {
+      char buf[256];
+      if (passed) {
+        std::snprintf(buf, sizeof buf, "phase '%s': the boulder went through the barrier (%.3g m/s)",
+                      p.name.c_str(), vb);
+        run_warnings.push_back(buf);
+      } else if (vb >= 0.5) {
+        std::snprintf(buf, sizeof buf,
+                      "phase '%s': the boulder is still moving at the phase end (%.3g m/s): not stopped",
+                      p.name.c_str(), vb);
+        run_warnings.push_back(buf);
+      }
+    }
     if (residual >= 0) pj["residual_rel"] = residual;
     if (m.rings.size() > 0) {
       double ult = kInf;
@@ -457,6 +488,35 @@ RunResult run(const Model& m, const RunOptions& opt) {
       pj["ring_peak_tension_N"] = s.ring.peak_phase;
       pj["ring_ultimate_N"] = num(ult);
       pj["rings_broken"] = s.ring.n_broken;
+      pj["rings_broken_phase"] = s.ring.n_broken - rings_before;
+      // The rings this phase tore, in order of rupture (net, row, ring in the row, time):
+      // where the net left its range.
+      nlohmann::json br = nlohmann::json::array();
+      if (s.ring.n_broken > rings_before) {
+        std::vector<int> torn;
+        for (int r = 0; r < m.rings.size(); ++r)
+          if (s.ring.broken[r] && s.ring.broken_t[r] >= t_start) torn.push_back(r);
+        std::sort(torn.begin(), torn.end(), [&](int a, int b) { return s.ring.broken_t[a] < s.ring.broken_t[b]; });
+        for (int r : torn) {
+          const RingNetInfo& net = m.rings.nets[m.rings.net[r]];
+          const int local = r - net.first_ring;
+          br.push_back({{"net", net.name},
+                        {"row", local / net.rings_per_row},
+                        {"ring", local % net.rings_per_row},
+                        {"t_s", s.ring.broken_t[r]},
+                        {"peak_N", s.ring.peak[r]}});
+        }
+        const nlohmann::json& f = br.front();
+        char buf[320];
+        std::snprintf(buf, sizeof buf,
+                      "phase '%s': %d ring(s) torn, the first at t = %.4f s (net '%s', row %d, ring %d: "
+                      "ring tension %.3g N over the ultimate %.3g N)",
+                      p.name.c_str(), s.ring.n_broken - rings_before, f["t_s"].get<double>(),
+                      f["net"].get<std::string>().c_str(), f["row"].get<int>(), f["ring"].get<int>(),
+                      f["peak_N"].get<double>(), ult);
+        run_warnings.push_back(buf);
+      }
+      pj["rings_broken_list"] = br;
     }
     if (m.clips.size() > 0) {
       // Clips: broken so far (cumulative, like rings), and the ones this phase broke.

@@ -74,6 +74,26 @@ TEST(Hard, TwiceTheEnergyDrivesTheBrakesToBlockage) {
   EXPECT_NE(o.warnings.find("end of stroke reached (blockage)"), std::string::npos) << o.warnings;
 }
 
+// Rings ten times weaker than R275: the ball tears the net and goes through. The run must
+// say so (which rings, when, and that the block went through) and keep its ledger closed.
+TEST(Hard, WeakRingsTornAndBlockThrough) {
+  const Outcome o = run_case("weak rings, torn", build("[[ring_type]]\nname = \"R275\"\ndiameter = 0.275\nwindings = 4\n"
+                                                        "wire_diameter = 0.002\nultimate_tension = 2.33e3\n", {"phase.1.speed=20.0"}));
+  const auto& imp = o.r.summary["phases"][1];
+  const int torn = imp["rings_broken_phase"].get<int>();
+  EXPECT_GT(torn, 0);
+  ASSERT_EQ(imp["rings_broken_list"].size(), static_cast<size_t>(torn));
+  double t_prev = 0;
+  for (const auto& r : imp["rings_broken_list"]) {
+    EXPECT_GE(r["t_s"].get<double>(), t_prev);  // in order of rupture
+    EXPECT_GT(r["peak_N"].get<double>(), 2.33e3);
+    t_prev = r["t_s"].get<double>();
+  }
+  EXPECT_TRUE(imp["boulder_passed"].get<bool>());
+  EXPECT_NE(o.warnings.find("ring(s) torn, the first at"), std::string::npos) << o.warnings;
+  EXPECT_NE(o.warnings.find("went through the barrier"), std::string::npos) << o.warnings;
+}
+
 TEST(Hard, ImpactNextToAPost) {
   run_case("next to a post", build("", {"phase.1.target=[0.25, 0.0, 0.55]"}));
 }
