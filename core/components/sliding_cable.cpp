@@ -28,6 +28,11 @@ namespace nf::sliding_cable {
 
 namespace {
 
+// Anti-cycling: a point whose slip direction was found wrong this many times in one solve
+// stays stuck for the rest of it. 2 biased the device elongations at small steps (dt/10
+// stuck too often: UL2 0.20 m against 0.37 m); 4 agrees across steps at the same cost.
+constexpr int kMaxFlips = 4;
+
 double seg_energy(double ea, double len, double l) {
   if (len <= l) return 0;
   const double e = len - l;
@@ -216,7 +221,7 @@ double solve(const Model& m, State& s, int c) {
   for (int k = f + 1; k < e && !dirty; ++k) dirty = slip[k] != 0;
   for (int pass = 0; pass < 16; ++pass) {
     for (int k = f + 1; k < e; ++k) {
-      if (sc.mu[k] < 0 || slip[k] != 0 || st.flips[k] >= 2) continue;
+      if (sc.mu[k] < 0 || slip[k] != 0 || st.flips[k] >= kMaxFlips) continue;
       const double tl = tension(k - 1, rest_of(k - 1)), th = tension(k, rest_of(k));
       if (th > ex[k] * tl + tol) slip[k] = 1, dirty = true;
       else if (tl > ex[k] * th + tol) slip[k] = -1, dirty = true;
