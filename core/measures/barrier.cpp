@@ -52,9 +52,11 @@ double barrier_height(const Model& m, const std::vector<Vec3>& x, const Vec3& di
   return std::isfinite(h) ? h : NAN;
 }
 
-double max_deflection(const std::vector<Vec3>& x, const std::vector<Vec3>& ref, const Vec3& dir) {
+double max_deflection(const std::vector<Vec3>& x, const std::vector<Vec3>& ref, const Vec3& dir,
+                      const std::vector<uint8_t>& skip) {
   double d = 0;
-  for (size_t i = 0; i < x.size(); ++i) d = std::max(d, (x[i] - ref[i]).dot(dir));
+  for (size_t i = 0; i < x.size(); ++i)
+    if (skip.empty() || !skip[i]) d = std::max(d, (x[i] - ref[i]).dot(dir));
   return d;
 }
 

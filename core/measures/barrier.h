@@ -1,4 +1,5 @@
 #pragma once
+#include <cstdint>
 // Barrier measures of ETAG 27: the height between the upper and lower longitudinal cables
 // in the impacted module (normal to the impact direction), and deflections along it.
 #include <vector>
@@ -14,7 +15,9 @@ Vec3 impact_direction(const Model& m);
 // to the lower cables' polylines [m]; NaN when the scene names no upper / lower cables.
 double barrier_height(const Model& m, const std::vector<Vec3>& x, const Vec3& dir);
 
-// Largest displacement of any node along dir from ref [m].
-double max_deflection(const std::vector<Vec3>& x, const std::vector<Vec3>& ref, const Vec3& dir);
+// Largest displacement of any node along dir from ref [m], leaving out the nodes flagged in
+// skip (debris: contact points nothing holds any more); skip may be empty.
+double max_deflection(const std::vector<Vec3>& x, const std::vector<Vec3>& ref, const Vec3& dir,
+                      const std::vector<uint8_t>& skip = {});
 
 }  // namespace nf::measures

@@ -354,9 +354,10 @@ RunResult run(const Model& m, const RunOptions& opt) {
         if (out) out->append_sensors(s.t, sensor_val.data());
       }
       if (s.step % frame_every == 0) {
-        const double defl = measures::max_deflection(s.x, x_pretest, dir_imp);
+        if (s.ring.n_broken != loose_at) mark_loose(m, s, loose), loose_at = s.ring.n_broken;
+        const double defl = measures::max_deflection(s.x, x_pretest, dir_imp, loose);
         if (defl > max_defl) max_defl = defl, t_max_defl = s.t;
-        max_defl_phase = std::max(max_defl_phase, measures::max_deflection(s.x, x_start, dir_imp));
+        max_defl_phase = std::max(max_defl_phase, measures::max_deflection(s.x, x_start, dir_imp, loose));
         if (p.type == PhaseType::kImpact) min_height = std::min(min_height, measures::barrier_height(m, s.x, dir_imp));
         if (p.type == PhaseType::kEquilibrium && m.bodies.size() > 0) {
           // A block that went through the net falls on for the rest of the hold: nothing
@@ -424,8 +425,9 @@ RunResult run(const Model& m, const RunOptions& opt) {
     s.driven = -1;  // the next phase lets it go
     if (opt.progress) opt.progress->phase_end(p, phase_wall);
     // The phase's last state (the residual state of a hold) is always a frame.
-    max_defl = std::max(max_defl, measures::max_deflection(s.x, x_pretest, dir_imp));
-    max_defl_phase = std::max(max_defl_phase, measures::max_deflection(s.x, x_start, dir_imp));
+    if (s.ring.n_broken != loose_at) mark_loose(m, s, loose), loose_at = s.ring.n_broken;
+    max_defl = std::max(max_defl, measures::max_deflection(s.x, x_pretest, dir_imp, loose));
+    max_defl_phase = std::max(max_defl_phase, measures::max_deflection(s.x, x_start, dir_imp, loose));
     if (out) {
       if (s.step % frame_every != 0) out->append_frame(s);
       out->append_phase(p.name, type_name(p.type), t_start, s.t, i);
@@ -442,7 +444,7 @@ RunResult run(const Model& m, const RunOptions& opt) {
     pj["max_deflection_m"] = max_defl;              // from the pre-test configuration
     pj["max_deflection_t"] = t_max_defl;            // [s] when it occurred (a frame time)
     pj["phase_max_deflection_m"] = max_defl_phase;  // from this phase's start
-    pj["residual_deflection_m"] = measures::max_deflection(s.x, x_pretest, dir_imp);
+    pj["residual_deflection_m"] = measures::max_deflection(s.x, x_pretest, dir_imp, loose);
     const double h_res = measures::barrier_height(m, s.x, dir_imp);
     pj["nominal_height_m"] = num(h_nominal);
     pj["residual_height_m"] = num(h_res);
@@ -465,7 +467,11 @@ RunResult run(const Model& m, const RunOptions& opt) {
       passed = passed || s.bx[b].dot(dir_imp) - m.bodies.shape[b].bound_radius > downstream_extent(m, s, dir_imp, loose);
     }
     if (passed_out) any = true, passed = true, vb = std::max(vb, v_out);
-    pj["boulder_stopped"] = any ? nlohmann::json(vb < 0.5 && !passed) : nlohmann::json(nullptr);  // [m/s]
+    // Stopped: an impact phase's boulder was braked to rest along the impact (it may be
+    // rebounding at the phase end) and did not go through; at the end of any other phase,
+    // at rest (< 0.5 m/s) and not through.
+    const bool stopped = p.type == PhaseType::kImpact ? t_braked >= 0 && !passed : vb < 0.5 && !passed;
+    pj["boulder_stopped"] = any ? nlohmann::json(stopped) : nlohmann::json(nullptr);
     pj["boulder_speed_m_s"] = any ? nlohmann::json(vb) : nlohmann::json(nullptr);
     pj["boulder_passed"] = any ? nlohmann::json(passed) : nlohmann::json(nullptr);
     if (p.type == PhaseType::kImpact && any) {
@@ -474,9 +480,9 @@ RunResult run(const Model& m, const RunOptions& opt) {
         std::snprintf(buf, sizeof buf, "phase '%s': the boulder went through the barrier (%.3g m/s)",
                       p.name.c_str(), vb);
         run_warnings.push_back(buf);
-      } else if (vb >= 0.5) {
+      } else if (!stopped) {
         std::snprintf(buf, sizeof buf,
-                      "phase '%s': the boulder is still moving at the phase end (%.3g m/s): not stopped",
+                      "phase '%s': the boulder was not braked to rest by the phase end (%.3g m/s): not stopped",
                       p.name.c_str(), vb);
         run_warnings.push_back(buf);
       }
