@@ -21,13 +21,14 @@
 // hardening; the perimeter is tension only and by default elastic, stiffness E A_b / (pi D)
 // with A_b = windings pi d_w^2 / 4.
 //
-// Ring tension and rupture. The wire tension of a strand between two contact points is the
-// perimeter tension plus the force of the side linkage spanning the same strand (the side
-// is part of the same wire: it carries its share of the load during bending, and the two
-// act on the same nodes along the same line). The ring tension is T + the largest side
-// force; it is what is compared with the ultimate tension, so that in 2-point traction
-// (force = 2 x strand tension) the ring breaks at 2 T_ult, as tests define T_ult. With T
-// alone the bending force would add to the rupture load (2 T_ult + the flattening force).
+// Ring tension and rupture. The ring breaks when its perimeter tension T (the wire's) exceeds
+// the ultimate tension: what the source calls the "ultimate tension along the ring
+// perimeter". In 2-point traction the pull is then 2 T_ult plus what the bending linkages
+// still carry, the flattening force (+9 % for R275). The strand tension T + the largest side
+// force (a side acts on the same nodes along the same chord) is kept for information: in
+// 2-point traction the pull is twice it. It is not the rupture criterion: a side linkage
+// stands for bending, and its hardening keeps growing after the strand is straight, so in a
+// net stretched into rectangles it added up to 20 % to the load of the long strands.
 // A broken ring carries nothing (its nodes stay, shared with its neighbours); the energy
 // it releases goes to the ledger's net_plastic term, which holds the plastic work of the
 // linkages and these rupture energies: its elastic energy at the breaking configuration,
@@ -511,14 +512,13 @@ void forces(const Model& m, State& s) {
     }
     const double per = len[0] + len[1] + len[2] + len[3];
     const double tp = loop_law(per - t.wire_length, ep[6], t.perimeter, plastic_on, work);
-    const double tau = tp + std::max(std::max(fk[0], fk[1]), std::max(fk[2], fk[3]));
     perim[r] = tp;
-    tension[r] = tau;
-    peak_phase = std::max(peak_phase, tau);
-    if (tau > peak[r]) {
-      peak[r] = tau;
-      if (tau > peak_all) {
-        peak_all = tau;
+    tension[r] = tp + std::max(std::max(fk[0], fk[1]), std::max(fk[2], fk[3]));
+    peak_phase = std::max(peak_phase, tp);
+    if (tp > peak[r]) {
+      peak[r] = tp;
+      if (tp > peak_all) {
+        peak_all = tp;
         peak_ring = r;
       }
     }
@@ -529,7 +529,7 @@ void forces(const Model& m, State& s) {
       fn[kA[k]] += fe;
       fn[kB[k]] -= fe;
     }
-    if (rupture_on && tau > t.ultimate_tension) {
+    if (rupture_on && tp > t.ultimate_tension) {
       // The ring breaks: it carries nothing from now on. The energy released is its elastic
       // energy here plus the kinetic energy the closing half-kick of its forces would have
       // given its nodes (what the integrator no longer does; O(dt), but at a rupture the

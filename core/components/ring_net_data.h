@@ -77,13 +77,14 @@ struct RingNets {
 
 struct RingNetState {
   std::vector<double> plastic;    // (7 n_ring) [m] plastic elongation of linkages 0..6
-  std::vector<double> perimeter;  // (n_ring) [N] perimeter linkage tension, last evaluation
-  std::vector<double> tension;    // (n_ring) [N] ring (wire) tension: perimeter + largest
-                                  //   side force, the quantity checked against the ultimate
-  std::vector<double> peak;       // (n_ring) [N] largest ring tension so far
+  std::vector<double> perimeter;  // (n_ring) [N] perimeter (wire) tension, last evaluation:
+                                  //   the quantity checked against the ultimate
+  std::vector<double> tension;    // (n_ring) [N] strand tension: perimeter + largest side
+                                  //   force (2-point traction pulls with twice it)
+  std::vector<double> peak;       // (n_ring) [N] largest perimeter tension so far
   std::vector<uint8_t> broken;    // (n_ring) 1 once the ring ruptured (it carries nothing)
   std::vector<double> broken_t;   // (n_ring) [s] time of rupture (kInf while intact)
-  double peak_all = 0;            // [N] largest ring tension over the net(s)
+  double peak_all = 0;            // [N] largest perimeter tension over the net(s)
   double peak_phase = 0;          // [N] the same since the runner last reset it (per phase)
   int peak_ring = -1;             // ring where it occurred
   int n_broken = 0;               // rings ruptured so far

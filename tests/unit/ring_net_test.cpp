@@ -2,8 +2,8 @@
 // lists, masses), scene validation and effect bits, and the mechanical response of the
 // shipped ring types in displacement-controlled traction:
 //  - single ring, 2-point traction (three phases, monotone, transition at (pi/2 - 1) D,
-//    rupture at 2 T_ult, residual deformation after unloading),
-//  - single ring, 4-point traction (transition at (pi/2 - sqrt 2) D, rupture at 2 T_ult),
+//    rupture when the perimeter reaches T_ult, residual deformation after unloading),
+//  - single ring, 4-point traction (transition at (pi/2 - sqrt 2) D, rupture at T_ult),
 //  - a 3 x 3 ring panel pulled along and across the rows (different curves),
 //  - a load-unload-reload cycle (reload follows the unloading line, then rejoins),
 //  - the energy ledger of a dynamic run with plasticity and ruptures,
@@ -491,9 +491,12 @@ void check_two_point(const RingType& t, const char* label) {
               label, tr.u_taut, tr.f_taut, tr.f_rupture, tr.u_rupture);
   report("2-point transition pull [m]", tr.u_taut, u_expected, 0.20);
   EXPECT_NEAR(tr.u_taut, u_expected, 0.20 * u_expected);
-  // Rupture at 2 x the ultimate tension.
-  report("2-point rupture force [N]", tr.f_rupture, 2 * tu, 0.05);
-  EXPECT_NEAR(tr.f_rupture, 2 * tu, 0.05 * 2 * tu);
+  // Rupture when the perimeter (the wire) reaches the ultimate tension: its two strands
+  // then carry 2 T_ult, on top of what the bending linkages carry in the tensile phase,
+  // which is the flattening force (they are yielding, nearly flat): 2 T_ult + F_flat.
+  report("2-point rupture force [N]", tr.f_rupture, 2 * tu + tr.f_taut, 0.02);
+  EXPECT_NEAR(tr.f_rupture, 2 * tu + tr.f_taut, 0.02 * tr.f_rupture);
+  EXPECT_NEAR(rig.s.ring.peak[0], tu, 0.01 * tu);
   // The flattening force is a small share of the rupture force.
   const double share = tr.f_taut / tr.f_rupture;
   std::printf("[ring_net] %s 2-point: flattening force / rupture force = %.3f (5 %% .. 15 %%)\n", label, share);
@@ -580,7 +583,7 @@ TEST(RingNetSingle, FourPointTraction) {
   // SW and SE held, NW and NE pulled together across the ring (+v): the ring is stretched
   // into a rectangle of fixed width D/sqrt(2), which reaches the wire length when its
   // height is pi D/2 - D/sqrt(2): a pull of (pi/2 - sqrt 2) D. Two strands then carry
-  // the load: rupture at 2 T_ult.
+  // the load: rupture when the perimeter reaches T_ult, at 2 T_ult + the bending share.
   const RingType& t = r275();
   const double D = t.diameter, tu = t.ultimate_tension;
   Rig rig(scene(1, 1, "R275", {nn(0, 0), nn(1, 0), nn(0, 1), nn(1, 1)}), {2, 3}, Vec3(0, 1, 0));
@@ -591,8 +594,9 @@ TEST(RingNetSingle, FourPointTraction) {
               tr.f_taut, tr.f_rupture);
   report("4-point transition pull [m]", tr.u_taut, u_expected, 0.20);
   EXPECT_NEAR(tr.u_taut, u_expected, 0.20 * u_expected);
-  report("4-point rupture force [N]", tr.f_rupture, 2 * tu, 0.05);
-  EXPECT_NEAR(tr.f_rupture, 2 * tu, 0.05 * 2 * tu);
+  report("4-point rupture force [N]", tr.f_rupture, 2 * tu + tr.f_taut, 0.02);
+  EXPECT_NEAR(tr.f_rupture, 2 * tu + tr.f_taut, 0.02 * tr.f_rupture);
+  EXPECT_NEAR(rig.s.ring.peak[0], tu, 0.01 * tu);
   EXPECT_LT(largest_drop(tr.curve, tr.i_rupture + 1), 2e-3 * tr.f_rupture);
   EXPECT_LT(tr.f_taut / tr.f_rupture, 0.15);
   // The 4-point transition comes much earlier than the 2-point one.
@@ -682,12 +686,13 @@ TEST(RingNetPanel, AlongAndAcrossDiffer) {
     std::printf("[ring_net]   pull %.3f m: along %8.0f N, across %8.0f N\n", u, force_at(a.t.curve, u),
                 force_at(c.t.curve, u));
   // Along the rows, every cut across the panel through a middle-row ring crosses that ring
-  // alone: the panel is at most as strong as one ring pulled by its two strands, 2 T_ult
-  // (less when the two strands share the load unevenly). Across, a cut through the middle
-  // row crosses its 3 rings (6 strands, shared unevenly).
-  report("3x3 along: first rupture force [N]", a.t.f_rupture, 2 * tu, 0.15);
+  // alone: the panel is at most as strong as one ring pulled by its two strands at T_ult
+  // (less when they share the load unevenly) plus what the bending linkages carry, the
+  // soft phase's force (taken at 0.3 m, late in it).
+  const double f_soft = force_at(a.t.curve, 0.3);
+  report("3x3 along: first rupture force [N]", a.t.f_rupture, 2 * tu + f_soft, 0.15);
   EXPECT_GT(a.t.f_rupture, 0.85 * 2 * tu);
-  EXPECT_LT(a.t.f_rupture, 1.05 * 2 * tu);
+  EXPECT_LT(a.t.f_rupture, 1.05 * (2 * tu + f_soft));
   EXPECT_GT(c.t.f_rupture, 4 * tu);
   EXPECT_LT(c.t.f_rupture, 6 * tu * 1.05);
   // The curves differ: the rupture force, the pull at rupture and the force at equal pull
