@@ -193,6 +193,46 @@ TEST(BarrierScenes, BarrierAEquilibriumConverges) {
   for (const char* n : kInteriorDevices) EXPECT_EQ(eq["devices"][n].get<double>(), 0.0) << n;
 }
 
+// The MEL launch as the scene runs it (equilibrium, then 270 kJ at the centre): the net
+// stops the block, no ring tears, the ledger closes within 1 %, nothing is NaN, and every
+// ETAG measure of the impact is in summary.json.
+TEST(BarrierScenes, BarrierAMelStopsTheBlock) {
+  const Model m = load_model(scene_path("barrier_a.toml"));
+  const auto t0 = std::chrono::steady_clock::now();
+  const RunResult r = run(m, RunOptions{});
+  const double wall = seconds_since(t0);
+  ASSERT_TRUE(r.completed) << r.message;
+  EXPECT_TRUE(all_finite(r.state));
+  const nlohmann::json& imp = r.summary["phases"][1];
+  const double bal = r.summary["energy"]["balance_error_rel"].get<double>();
+  std::printf("[barrier] A MEL: wall %.1f s, elongation %.3f m, braking time %.3f s, residual height %.3f, "
+              "peak perimeter tension %.0f N of %.0f N, rings torn %d, balance %.3e\n",
+              wall, imp["max_deflection_m"].get<double>(), imp["braking_time_s"].get<double>(),
+              imp["residual_height_ratio"].get<double>(), imp["ring_peak_tension_N"].get<double>(),
+              imp["ring_ultimate_N"].get<double>(), imp["rings_broken"].get<int>(), bal);
+  EXPECT_TRUE(imp["boulder_stopped"].get<bool>());
+  EXPECT_FALSE(imp["boulder_passed"].get<bool>());
+  EXPECT_EQ(imp["rings_broken"].get<int>(), 0);
+  EXPECT_LT(std::abs(bal), 0.01);
+  // The measures (design.md, issue 4 item 4), each a finite number where it applies.
+  for (const char* k : {"max_deflection_m", "braking_time_s", "residual_deflection_m", "nominal_height_m",
+                        "residual_height_m", "min_height_m", "ring_peak_tension_N", "ring_ultimate_N"}) {
+    ASSERT_TRUE(imp.contains(k) && imp[k].is_number()) << k;
+    EXPECT_TRUE(std::isfinite(imp[k].get<double>())) << k;
+  }
+  EXPECT_GT(imp["max_deflection_m"].get<double>(), 1.0);
+  EXPECT_LT(imp["ring_peak_tension_N"].get<double>(), imp["ring_ultimate_N"].get<double>());
+  for (const char* n : kInteriorDevices) EXPECT_TRUE(imp["devices"][n].is_number()) << n;
+  for (int k = 1; k <= 9; ++k) EXPECT_GT(imp["sensors"]["S" + std::to_string(k)]["max_tension_N"].get<double>(), 0) << k;
+  for (const char* p : {"P1", "P2", "P3", "P4"}) {
+    EXPECT_GT(imp["posts"][p]["max_compression_N"].get<double>(), 0) << p;
+    EXPECT_GT(imp["posts"][p]["P_cr_N"].get<double>(), imp["posts"][p]["max_compression_N"].get<double>()) << p;
+  }
+  for (const char* e : {"kinetic_J", "elastic_J", "brakes_J", "net_plastic_J", "sliding_friction_J", "friction_J"})
+    EXPECT_TRUE(r.summary["energy"][e].is_number()) << e;
+  EXPECT_GT(r.summary["energy"]["brakes_J"].get<double>(), 0);
+}
+
 // ---------------------------------------------------------------- barrier B
 
 TEST(BarrierScenes, BarrierBBuildsWithThePublishedValues) {
