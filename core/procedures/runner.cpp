@@ -309,6 +309,11 @@ RunResult run(const Model& m, const RunOptions& opt) {
     const int clips_before = m.clips.size() > 0 && k > 0 ? s.clip.n_broken : 0;
     const int rings_before = m.rings.size() > 0 ? s.ring.n_broken : 0;
     const std::vector<double> plastic_start = s.dissipator.plastic;
+    // [N] The residual's scale: the largest weight in the scene, a node's or, with a boulder
+    // in the net, the boulder's (its load is what the barrier must balance).
+    double wscale = wmax;
+    for (int b = 0; b < m.bodies.size(); ++b)
+      if (s.active[b]) wscale = std::max(wscale, m.bodies.mass[b] * m.gravity.norm());
     if (opt.progress) opt.progress->phase_start(p, k, static_cast<int>(m.phases.size()));
     const auto phase_wall0 = Clock::now();
     auto last_update = phase_wall0;
@@ -388,7 +393,7 @@ RunResult run(const Model& m, const RunOptions& opt) {
           ++i;
           break;
         }
-        if (p.type == PhaseType::kEquilibrium && p.residual_tol > 0 && wmax > 0) {
+        if (p.type == PhaseType::kEquilibrium && p.residual_tol > 0 && wscale > 0) {
           // The static out-of-balance force: the damping force is taken back out, or a
           // heavily damped creep would pass for equilibrium.
           double fmax = 0;
@@ -397,7 +402,10 @@ RunResult run(const Model& m, const RunOptions& opt) {
               fmax = std::max(fmax, (s.f[n] + s.damping * m.nodes.mass[n] * s.v[n]).norm());
           // A post still turning is no equilibrium either (its nodes are not free nodes).
           if (m.posts.size() > 0) fmax = std::max(fmax, post::residual_force(m, s, m.has(kDamping) ? s.damping : 0.0));
-          residual = fmax / wmax;
+          // Nor is a boulder still sinking into the net.
+          for (int b = 0; b < m.bodies.size(); ++b)
+            if (s.active[b]) fmax = std::max(fmax, (s.bf[b] + s.damping * m.bodies.mass[b] * s.bv[b]).norm());
+          residual = fmax / wscale;
           if (residual < p.residual_tol) {
             ++i;
             break;
