@@ -32,6 +32,9 @@ namespace {
 // stays stuck for the rest of it. 2 biased the device elongations at small steps (dt/10
 // stuck too often: UL2 0.20 m against 0.37 m); 4 agrees across steps at the same cost.
 constexpr int kMaxFlips = 4;
+// Upper bound of the polish's symmetric Gauss-Seidel sweeps (a solve the active set left
+// off the law; most converge in a few).
+constexpr int kPolishSweeps = 20;
 
 double seg_energy(double ea, double len, double l) {
   if (len <= l) return 0;
@@ -325,6 +328,76 @@ double solve(const Model& m, State& s, int c) {
       }
   }
   st.newton_iterations += iters;
+
+  // Polish (projected Gauss-Seidel). Where the active set cycled (a point frozen stuck by
+  // the anti-cycling rule, the law left violated), sweep the points one at a time: each
+  // takes the transfer through it that satisfies its own law, slipping or sticking, given
+  // its two segments, within their minimum lengths. Every local problem is monotone (the
+  // high side's tension falls and the low side's rises as material moves towards the
+  // high side), so the sweeps converge on the capstan solution; only the few solves the
+  // active set left off the law pay for them.
+  auto violation = [&](int k) {  // [N] 0 where the draining side is at its minimum (held)
+    const double l0 = rest_of(k - 1), l1 = rest_of(k);
+    const double tl = tension(k - 1, l0), th = tension(k, l1);
+    if (th > tl && l0 <= sc.rest_min[k - 1] * (1 + 1e-9)) return 0.0;
+    if (tl > th && l1 <= sc.rest_min[k] * (1 + 1e-9)) return 0.0;
+    return std::max(th - ex[k] * tl, tl - ex[k] * th);
+  };
+  bool off_law = false;
+  for (int k = f + 1; k < e && !off_law; ++k) off_law = sc.mu[k] >= 0 && violation(k) > tol;
+  for (int sweep = 0; off_law && sweep < kPolishSweeps; ++sweep) {
+    double vmax = 0;
+    for (int dir = 0; dir < 2; ++dir)  // forward, then backward (symmetric sweeps)
+      for (int j = f + 1; j < e; ++j) {
+        const int k = dir == 0 ? j : f + e - j;
+        if (sc.mu[k] < 0) continue;
+        const double l0 = rest_of(k - 1), l1 = rest_of(k);  // material d moves from k-1 to k
+        const double tl = tension(k - 1, l0), th = tension(k, l1);
+        const double g_sign = th > ex[k] * tl + tol ? 1.0 : (tl > ex[k] * th + tol ? -1.0 : 0.0);
+        if (g_sign == 0) continue;
+        // g(d) = T_k(l1 + d) - e T_{k-1}(l0 - d) (high side k) or T_{k-1}(l0 - d) -
+        // e T_k(l1 + d) (high side k-1); root by safeguarded Newton on the bracket.
+        double lo = g_sign > 0 ? 0.0 : -(l1 - sc.rest_min[k]);
+        double hi = g_sign > 0 ? l0 - sc.rest_min[k - 1] : 0.0;
+        if (hi < lo) continue;
+        auto g = [&](double d, double& dg) {
+          const double a = l0 - d, b = l1 + d;
+          const double ta = len[k - 1] > a ? ea * (len[k - 1] - a) / a : 0.0;
+          const double tb = len[k] > b ? ea * (len[k] - b) / b : 0.0;
+          const double da = len[k - 1] > a ? ea * len[k - 1] / (a * a) : 0.0;   // -dT/dl
+          const double db = len[k] > b ? -ea * len[k] / (b * b) : 0.0;          // dT/dl
+          if (g_sign > 0) {
+            dg = db - ex[k] * da;
+            return tb - ex[k] * ta;
+          }
+          dg = da - ex[k] * db;
+          return ta - ex[k] * tb;
+        };
+        double d = 0, dg = 0;
+        for (int it = 0; it < 30; ++it) {
+          const double r = g(d, dg);
+          if (std::abs(r) <= 0.1 * tol) break;
+          // g decreases with d (high side k) or increases (high side k-1): keep the bracket.
+          if ((r > 0) == (g_sign > 0)) lo = d;
+          else hi = d;
+          double dn = dg != 0 ? d - r / dg : 0.5 * (lo + hi);
+          if (!(dn > lo && dn < hi)) dn = 0.5 * (lo + hi);
+          if (std::abs(dn - d) <= 1e-15 * (std::abs(l0) + std::abs(l1))) {
+            d = dn;
+            break;
+          }
+          d = dn;
+        }
+        sig[k] += d;
+        slip[k] = sig[k] > 0 ? 1 : (sig[k] < 0 ? -1 : 0);
+        vmax = std::max(vmax, std::abs(d));
+        ++st.polish_updates;
+      }
+    off_law = false;
+    for (int k = f + 1; k < e && !off_law; ++k) off_law = sc.mu[k] >= 0 && violation(k) > tol;
+    if (vmax == 0) break;
+  }
+
   auto any_moved = [&] {
     for (int k = f + 1; k < e; ++k)
       if (sig[k] != 0) return true;

@@ -617,6 +617,7 @@ RunResult run(const Model& m, const RunOptions& opt) {
     // Solves that moved material but left the capstan law violated (> 1e-3 of the peak
     // tension): the solver's known weakness, reported rather than hidden.
     j["sliding_solves"] = s.slide.solves;
+    j["sliding_polish_updates"] = s.slide.polish_updates;
     // Segments that may not drain as far as min_segment_ratio allows: the step's bound.
     j["sliding_step_limited_segments"] = m.sliding.step_limited;
     j["sliding_unconverged"] = s.slide.unconverged;
