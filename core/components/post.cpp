@@ -488,14 +488,18 @@ double kinetic(const Model& m, const State& s) {
   return k;
 }
 
-double residual_force(const Model& m, const State& s, double alpha) {
+double residual_force(const Model& m, const State& s, double alpha, int* which) {
   const Posts& P = m.posts;
   const PostState& ps = s.post;
   double r = 0;
   for (int p = 0; p < P.size(); ++p) {
     if (P.base[p] == PostBase::kFixed) continue;
-    r = std::max(r, (ps.torque[p] + alpha * ps.L[p]).norm() / P.length[p]);
-    if (P.base[p] == PostBase::kFree) r = std::max(r, (ps.force[p] + alpha * ps.mass[p] * ps.v[p]).norm());
+    double rp = (ps.torque[p] + alpha * ps.L[p]).norm() / P.length[p];
+    if (P.base[p] == PostBase::kFree) rp = std::max(rp, (ps.force[p] + alpha * ps.mass[p] * ps.v[p]).norm());
+    if (rp > r) {
+      r = rp;
+      if (which) *which = p;
+    }
   }
   return r;
 }

@@ -42,7 +42,7 @@ double kinetic(const Model& m, const State& s);
 // The posts' static out-of-balance load [N] for an equilibrium's residual: the largest over
 // the moving posts of |torque about the pivot| / length (and |force| for a free post), with
 // the mass damping (coefficient alpha [1/s]) taken back out. Needs a force evaluation.
-double residual_force(const Model& m, const State& s, double alpha);
+double residual_force(const Model& m, const State& s, double alpha, int* which = nullptr);  // which: the post
 void stop(const Model& m, State& s);
 
 }  // namespace nf::post

@@ -296,6 +296,7 @@ RunResult run(const Model& m, const RunOptions& opt) {
     double max_defl = 0, max_defl_phase = 0, t_max_defl = t_start;
     double min_height = kInf;
     double residual = -1;  // [-] max out-of-balance force over the largest weight
+    std::string residual_at;  // where that force is largest
     s.ring.peak_phase = 0;  // [N] largest ring tension of this phase, kept by the ring kernel
     // Impact tracking: first contact, the boulder's travel after it, braking time.
     const int ib = p.boulder;
@@ -329,19 +330,32 @@ RunResult run(const Model& m, const RunOptions& opt) {
         double ke = 0;
         for (int n = 0; n < m.nodes.size(); ++n)
           if (s.inv_mass[n] > 0) ke += m.nodes.mass[n] * s.v[n].squaredNorm();
-        for (int b = 0; b < m.bodies.size(); ++b)
-          if (s.active[b]) ke += m.bodies.mass[b] * s.bv[b].squaredNorm() + s.bL[b].dot(s.bw[b]);
         ke *= 0.5;
         if (m.posts.size() > 0) ke += post::kinetic(m, s);
         if (ke < ke_prev) {
           for (int n = 0; n < m.nodes.size(); ++n)
             if (s.inv_mass[n] > 0) s.v[n].setZero();
-          for (int b = 0; b < m.bodies.size(); ++b) s.bv[b].setZero(), s.bL[b].setZero(), s.bw[b].setZero();
           if (m.posts.size() > 0) post::stop(m, s);
           s.energy.damping += ke;
           ke = 0;
         }
         ke_prev = ke;
+        // A boulder is quenched on its own: its velocity is zeroed when it moves against its
+        // force (its kinetic energy would fall), its spin when it turns against its torque.
+        // Zeroed at the net's peaks instead, it stays frozen wherever the net's small
+        // high-frequency motion makes peaks every few steps, out of balance (a block held
+        // 0.8 kN off equilibrium for 2 s of barrier A's hold).
+        for (int b = 0; b < m.bodies.size(); ++b) {
+          if (!s.active[b]) continue;
+          if (s.bf[b].dot(s.bv[b]) < 0) {
+            s.energy.damping += 0.5 * m.bodies.mass[b] * s.bv[b].squaredNorm();
+            s.bv[b].setZero();
+          }
+          if (s.bt[b].dot(s.bw[b]) < 0) {
+            s.energy.damping += 0.5 * s.bL[b].dot(s.bw[b]);
+            s.bL[b].setZero(), s.bw[b].setZero();
+          }
+        }
       }
       if (ib >= 0) {
         if (t_contact < 0 && s.n_contacts > 0) t_contact = s.t, x_contact = s.bx[ib];
@@ -397,15 +411,29 @@ RunResult run(const Model& m, const RunOptions& opt) {
           // The static out-of-balance force: the damping force is taken back out, or a
           // heavily damped creep would pass for equilibrium.
           double fmax = 0;
+          int at_node = -1, at_post = -1, at_body = -1;  // where it is largest
           for (int n = 0; n < m.nodes.size(); ++n)
-            if (s.inv_mass[n] > 0)
-              fmax = std::max(fmax, (s.f[n] + s.damping * m.nodes.mass[n] * s.v[n]).norm());
+            if (s.inv_mass[n] > 0) {
+              const double r = (s.f[n] + s.damping * m.nodes.mass[n] * s.v[n]).norm();
+              if (r > fmax) fmax = r, at_node = n;
+            }
           // A post still turning is no equilibrium either (its nodes are not free nodes).
-          if (m.posts.size() > 0) fmax = std::max(fmax, post::residual_force(m, s, m.has(kDamping) ? s.damping : 0.0));
+          if (m.posts.size() > 0) {
+            int which = -1;
+            const double r = post::residual_force(m, s, m.has(kDamping) ? s.damping : 0.0, &which);
+            if (r > fmax) fmax = r, at_post = which, at_node = -1;
+          }
           // Nor is a boulder still sinking into the net.
           for (int b = 0; b < m.bodies.size(); ++b)
-            if (s.active[b]) fmax = std::max(fmax, (s.bf[b] + s.damping * m.bodies.mass[b] * s.bv[b]).norm());
+            if (s.active[b]) {
+              const double r = (s.bf[b] + s.damping * m.bodies.mass[b] * s.bv[b]).norm();
+              if (r > fmax) fmax = r, at_body = b, at_node = at_post = -1;
+            }
           residual = fmax / wscale;
+          residual_at = at_body >= 0   ? "boulder '" + m.bodies.name[at_body] + "'"
+                        : at_post >= 0 ? "post '" + m.posts.name[at_post] + "'"
+                        : at_node >= 0 ? "node '" + m.nodes.name[at_node] + "'"
+                                       : "";
           if (residual < p.residual_tol) {
             ++i;
             break;
@@ -495,7 +523,18 @@ RunResult run(const Model& m, const RunOptions& opt) {
         run_warnings.push_back(buf);
       }
     }
-    if (residual >= 0) pj["residual_rel"] = residual;
+    if (residual >= 0) {
+      pj["residual_rel"] = residual;
+      pj["residual_at"] = residual_at;
+      if (p.residual_tol > 0 && residual >= p.residual_tol && !stop) {
+        char buf[384];
+        std::snprintf(buf, sizeof buf,
+                      "phase '%s': not in equilibrium after %.3g s: out-of-balance force %.3g of the largest "
+                      "weight (residual_tol %.3g), largest at %s",
+                      p.name.c_str(), s.t - t_start, residual, p.residual_tol, residual_at.c_str());
+        run_warnings.push_back(buf);
+      }
+    }
     if (m.rings.size() > 0) {
       double ult = kInf;
       for (const RingType& rt : m.rings.types) ult = std::min(ult, rt.ultimate_tension);
