@@ -63,6 +63,7 @@ Outcome run_case(const char* name, const Model& m) {
               imp.value("max_deflection_m", 0.0), imp.value("rings_broken", 0),
               imp["boulder_stopped"].dump().c_str(), imp["boulder_passed"].dump().c_str(),
               r.summary["warnings"].size());
+  for (const auto& w : r.summary["warnings"]) std::printf("[hard]     warning: %s\n", w.get<std::string>().c_str());
   return o;
 }
 
