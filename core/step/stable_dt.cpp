@@ -33,8 +33,16 @@ std::vector<double> node_omega2(const Model& m, double* kc_out, double* zeta_out
     kc = m.ground.law.stiffness;
     zeta = std::max(zeta, m.ground.law.damping_ratio);
   }
-  if (kc > 0)
-    for (int i = 0; i < n; ++i) omega2[i] += kc * inv_mass[i];
+  if (kc > 0) {
+    // Each contact primitive a node belongs to can press on it at once (a node where four
+    // ring sides meet, under a block's face, gets four contacts): the Gershgorin row of a
+    // segment contact is at most k at either end, so the node feels k per primitive.
+    std::vector<int> touches(n, 0);
+    const ContactSet& cs = m.contact_set;
+    for (int p = 0; p < cs.segments(); ++p) ++touches[cs.seg0[p]], ++touches[cs.seg1[p]];
+    for (int i : cs.lone_node) ++touches[i];
+    for (int i = 0; i < n; ++i) omega2[i] += kc * std::max(1, touches[i]) * inv_mass[i];
+  }
   if (kc_out) *kc_out = kc;
   if (zeta_out) *zeta_out = zeta;
   return omega2;
