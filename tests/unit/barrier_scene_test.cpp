@@ -155,7 +155,8 @@ TEST(BarrierScenes, BarrierABuildsWithThePublishedValues) {
   // ETAG block 0.75 m, 740 kg, 27 m/s: 270 kJ, launched by the impact phase.
   ASSERT_EQ(m.bodies.size(), 1);
   EXPECT_DOUBLE_EQ(m.bodies.mass[0], 740.0);
-  ASSERT_EQ(m.phases.size(), 2u);
+  ASSERT_EQ(m.phases.size(), 3u);
+  EXPECT_EQ(m.phases[2].type, PhaseType::kEquilibrium);  // the hold (MEL: block in the net)
   EXPECT_EQ(m.phases[0].type, PhaseType::kEquilibrium);
   EXPECT_DOUBLE_EQ(m.phases[0].duration, 2.0);
   EXPECT_EQ(m.phases[1].type, PhaseType::kImpact);
@@ -171,6 +172,7 @@ TEST(BarrierScenes, BarrierABuildsWithThePublishedValues) {
 TEST(BarrierScenes, BarrierAEquilibriumConverges) {
   SceneDoc doc = SceneDoc::load(scene_path("barrier_a.toml"));
   doc.apply_override("phase.1.duration=1e-5");
+  doc.apply_override("phase.2.duration=1e-5");
   const Model m = build_model(doc);
   RunOptions o;
   const auto t0 = std::chrono::steady_clock::now();
@@ -231,6 +233,16 @@ TEST(BarrierScenes, BarrierAMelStopsTheBlock) {
   for (const char* e : {"kinetic_J", "elastic_J", "brakes_J", "net_plastic_J", "sliding_friction_J", "friction_J"})
     EXPECT_TRUE(r.summary["energy"][e].is_number()) << e;
   EXPECT_GT(r.summary["energy"]["brakes_J"].get<double>(), 0);
+  // The hold: the block stays in the net, the residual height with the block in it.
+  const nlohmann::json& hold = r.summary["phases"][2];
+  std::printf("[barrier] A MEL hold: residual height %.3f m (%.3f of h_N), residual deflection %.3f m, "
+              "residual %.3g at %s\n",
+              hold["residual_height_m"].get<double>(), hold["residual_height_ratio"].get<double>(),
+              hold["residual_deflection_m"].get<double>(), hold["residual_rel"].get<double>(),
+              hold["residual_at"].get<std::string>().c_str());
+  EXPECT_TRUE(hold["boulder_stopped"].get<bool>());
+  EXPECT_FALSE(hold["boulder_passed"].get<bool>());
+  EXPECT_GT(hold["residual_height_ratio"].get<double>(), 0.3);
 }
 
 // ---------------------------------------------------------------- barrier B
