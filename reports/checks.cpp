@@ -194,7 +194,7 @@ void evaluate_checks(Dossier& d) {
     }
     // Ring tension against the ultimate.
     {
-      Check c{"Ring tension against ultimate", L.label, "", "peak < ultimate ring tension, no ring torn", "\u2014",
+      Check c{"Ring perimeter tension against ultimate", L.label, "", "peak perimeter tension < ultimate, no ring torn", "\u2014",
               Status::kNA, ""};
       if (L.ring_peak_N && L.ring_ultimate_N && *L.ring_ultimate_N > 0) {
         const double q = *L.ring_peak_N / *L.ring_ultimate_N;
@@ -203,7 +203,7 @@ void evaluate_checks(Dossier& d) {
                   std::to_string(torn) + (torn == 1 ? " ring" : " rings") + " torn";
         c.margin = pts(1 - q);
         c.status = q < 1 && torn == 0 ? Status::kPass : Status::kFail;
-        c.note = "peak ring tension over every step of " + launch_phases(L);
+        c.note = "peak ring perimeter (wire) tension over every step of " + launch_phases(L);
       } else if (L.ring_peak_N) {
         c.value = fmt::kN(*L.ring_peak_N, 2);
         c.note = "the ring type has no finite ultimate tension";

@@ -231,7 +231,7 @@ Document make_document(const Dossier& d) {
       for (const PostResult& p : L.posts) u = std::max(u, p.utilisation);
       return n(u >= 0 ? fmt::pct(u) : kDash);
     });
-    row("Peak ring tension / ultimate", [&](const Launch& L) {
+    row("Peak ring perimeter tension / ultimate", [&](const Launch& L) {
       if (!L.ring_peak_N) return n(kDash);
       return n(L.ring_ultimate_N ? fmt::pct(*L.ring_peak_N / *L.ring_ultimate_N) + ", " +
                                        std::to_string(L.rings_broken_launch.value_or(0)) + " torn"
@@ -431,7 +431,7 @@ Document make_document(const Dossier& d) {
                           c(p.buckling ? "yes" : "no", p.buckling ? "fail" : "")});
     }
     if (L.ring_peak_N)
-      B.para("Ring net: peak ring tension " + fmt::kN(*L.ring_peak_N, 2) +
+      B.para("Ring net: peak ring perimeter tension " + fmt::kN(*L.ring_peak_N, 2) +
              (L.ring_ultimate_N ? " against an ultimate ring tension of " + fmt::kN(*L.ring_ultimate_N, 1) + " (" +
                                       fmt::pct(*L.ring_peak_N / *L.ring_ultimate_N) + ")"
                                 : std::string(" (no finite ultimate tension)")) +

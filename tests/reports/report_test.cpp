@@ -370,7 +370,7 @@ TEST(Dossier, ModelFollowsTheRun) {
     return nullptr;
   };
   for (const char* n : {"Block stopped", "Residual height category", "SEL h_R", "No rupture of connecting components",
-                        "Brakes within stroke", "Post buckling margin", "Ring tension against ultimate"})
+                        "Brakes within stroke", "Post buckling margin", "Ring perimeter tension against ultimate"})
     EXPECT_TRUE(find(n, "SEL launch 1")) << n;
   EXPECT_EQ(find("Post buckling margin", "SEL launch 1")->status, nf::report::Status::kPass);
   EXPECT_EQ(find("Energy balance", "run")->status, nf::report::Status::kPass);
@@ -382,7 +382,7 @@ TEST(Dossier, ModelFollowsTheRun) {
   ASSERT_EQ(n.launches.size(), 1u);
   for (const auto& c : n.checks) {
     if (c.name == "Residual height category" || c.name == "Post buckling margin" || c.name == "Brakes within stroke" ||
-        c.name == "Ring tension against ultimate" || c.name == "No rupture of connecting components") {
+        c.name == "Ring perimeter tension against ultimate" || c.name == "No rupture of connecting components") {
       EXPECT_EQ(c.status, nf::report::Status::kNA) << c.name;
       EXPECT_FALSE(c.note.empty()) << c.name;
     }
@@ -407,7 +407,7 @@ TEST(Reports, PdfPagesAndChecksTable) {
                         "Results per launch", "Checks", "Key frames", "Assumptions and limitations", "Run completed",
                         "Energy balance", "Impact speed", "Block stopped", "Residual height category",
                         "No rupture of connecting", "Brakes within stroke", "Post buckling margin",
-                        "Ring tension against", "PASS", "FAIL", "SEL launch 1", "SEL launch 2", "Page 1 of ",
+                        "Ring perimeter tension", "PASS", "FAIL", "SEL launch 1", "SEL launch 2", "Page 1 of ",
                         "time t [s]", "elongation [m]", "force [kN]"})
     EXPECT_NE(text.find(s), std::string::npos) << s;
   // The table of contents names the page of the checks section, which starts that page.
