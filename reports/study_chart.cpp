@@ -118,6 +118,7 @@ void write_accuracy_chart(const std::vector<study::Outcome>& rows, const std::st
 
   // Markers and labels.
   std::vector<std::string> failed;
+  std::vector<QRectF> placed;  // label boxes drawn so far
   for (const auto& o : rows) {
     if (o.status != "completed" || !(o.reference || std::isfinite(o.err_max))) {
       failed.push_back(o.setting.label + ": " + o.status);
@@ -133,8 +134,25 @@ void write_accuracy_chart(const std::vector<study::Outcome>& rows, const std::st
     p.setPen(QPen(col.darker(130), 1));
     p.setBrush(col);
     p.drawEllipse(c, 6.5, 6.5);
+    // The label next to its marker: upper right, else lower right, upper left, lower left,
+    // whichever clashes with no label already placed (settings with close wall times and
+    // errors stay readable); the first when all clash.
+    const QString text = QString::fromStdString(o.setting.label);
+    const double tw = p.fontMetrics().horizontalAdvance(text) + 4;
+    const QRectF spots[4] = {QRectF(c.x() + 12, c.y() - 20, tw, 18), QRectF(c.x() + 12, c.y() + 2, tw, 18),
+                             QRectF(c.x() - 12 - tw, c.y() - 20, tw, 18), QRectF(c.x() - 12 - tw, c.y() + 2, tw, 18)};
+    QRectF box = spots[0];
+    for (const QRectF& spot : spots) {
+      bool clash = false;
+      for (const QRectF& r : placed) clash = clash || r.intersects(spot);
+      if (!clash) {
+        box = spot;
+        break;
+      }
+    }
+    placed.push_back(box);
     p.setPen(QColor(40, 40, 40));
-    p.drawText(QRectF(c.x() + 12, c.y() - 20, 220, 18), Qt::AlignLeft, QString::fromStdString(o.setting.label));
+    p.drawText(box, Qt::AlignLeft, text);
   }
 
   // Title, legend, the settings that did not complete.
