@@ -14,4 +14,11 @@ inline std::string anchored_cable(const std::string& a, const std::string& b, in
          "segments = " + std::to_string(segments) + "\ndiameter = " + std::to_string(diameter) + "\n" + cable_extra;
 }
 
+// A sphere boulder "name" of `radius` [m] and `mass` [kg], parked at `position` (a TOML
+// array, m) until a phase launches it.
+inline std::string sphere_boulder(const std::string& name, double radius, double mass, const std::string& position) {
+  return "[[boulder]]\nname = \"" + name + "\"\nshape = \"sphere\"\nradius = " + std::to_string(radius) +
+         "\nmass = " + std::to_string(mass) + "\nposition = " + position + "\n";
+}
+
 }  // namespace nf::test

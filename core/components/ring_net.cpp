@@ -60,9 +60,10 @@
 // j by increasing i), each also as "<group>:rev"; a cable or sliding cable route may name
 // them instead of listing the nodes.
 //
-// Calibration rule (derive()): see README, "Default ring types and how they were chosen". With T_ref = the ultimate
-// tension (or the bundle at 1854 MPa when there is no rupture) and the slenderness ratio
-// s = (d_w / D) / (2 mm / 275 mm) (bending strength over tensile strength scales as d_w/D):
+// Calibration rule (derive()): see the README, "Default ring types and how they were
+// chosen". With T_ref = the ultimate tension (or the bundle at 1854 MPa when there is no
+// rupture) and the slenderness ratio s = (d_w / D) / (2 mm / 275 mm) (bending strength
+// over tensile strength scales as d_w/D):
 //   flattening force  F_flat = kFlatShare s 2 T_ref       (2-point force, end of bending)
 //   side yield        kSideShare F_flat,  diagonal yield kDiagShare F_flat
 //   elastic stiffness yield / (kYieldStrain x rest length), hardening tangent kSideHard k,

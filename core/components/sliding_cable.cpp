@@ -329,6 +329,12 @@ double solve(const Model& m, State& s, int c) {
   }
   st.newton_iterations += iters;
 
+  // A point whose draining side is at its minimum length holds by construction.
+  auto held_at_min = [&](int k, double tl, double th) {
+    return (th > tl && rest_of(k - 1) <= sc.rest_min[k - 1] * (1 + 1e-9)) ||
+           (tl > th && rest_of(k) <= sc.rest_min[k] * (1 + 1e-9));
+  };
+
   // Polish (projected Gauss-Seidel). Where the active set cycled (a point frozen stuck by
   // the anti-cycling rule, the law left violated), sweep the points one at a time: each
   // takes the transfer through it that satisfies its own law, slipping or sticking, given
@@ -336,16 +342,16 @@ double solve(const Model& m, State& s, int c) {
   // high side's tension falls and the low side's rises as material moves towards the
   // high side), so the sweeps converge on the capstan solution; only the few solves the
   // active set left off the law pay for them.
-  auto violation = [&](int k) {  // [N] 0 where the draining side is at its minimum (held)
-    const double l0 = rest_of(k - 1), l1 = rest_of(k);
-    const double tl = tension(k - 1, l0), th = tension(k, l1);
-    if (th > tl && l0 <= sc.rest_min[k - 1] * (1 + 1e-9)) return 0.0;
-    if (tl > th && l1 <= sc.rest_min[k] * (1 + 1e-9)) return 0.0;
-    return std::max(th - ex[k] * tl, tl - ex[k] * th);
+  auto off_law = [&] {  // some free point violates the law by more than tol
+    for (int k = f + 1; k < e; ++k) {
+      if (sc.mu[k] < 0) continue;
+      const double tl = tension(k - 1, rest_of(k - 1)), th = tension(k, rest_of(k));
+      if (!held_at_min(k, tl, th) && std::max(th - ex[k] * tl, tl - ex[k] * th) > tol) return true;
+    }
+    return false;
   };
-  bool off_law = false;
-  for (int k = f + 1; k < e && !off_law; ++k) off_law = sc.mu[k] >= 0 && violation(k) > tol;
-  for (int sweep = 0; off_law && sweep < kPolishSweeps; ++sweep) {
+  bool polish = off_law();
+  for (int sweep = 0; polish && sweep < kPolishSweeps; ++sweep) {
     double vmax = 0;
     for (int dir = 0; dir < 2; ++dir)  // forward, then backward (symmetric sweeps)
       for (int j = f + 1; j < e; ++j) {
@@ -362,8 +368,7 @@ double solve(const Model& m, State& s, int c) {
         if (hi < lo) continue;
         auto g = [&](double d, double& dg) {
           const double a = l0 - d, b = l1 + d;
-          const double ta = len[k - 1] > a ? ea * (len[k - 1] - a) / a : 0.0;
-          const double tb = len[k] > b ? ea * (len[k] - b) / b : 0.0;
+          const double ta = tension(k - 1, a), tb = tension(k, b);
           const double da = len[k - 1] > a ? ea * len[k - 1] / (a * a) : 0.0;   // -dT/dl
           const double db = len[k] > b ? -ea * len[k] / (b * b) : 0.0;          // dT/dl
           if (g_sign > 0) {
@@ -393,9 +398,7 @@ double solve(const Model& m, State& s, int c) {
         vmax = std::max(vmax, std::abs(d));
         ++st.polish_updates;
       }
-    off_law = false;
-    for (int k = f + 1; k < e && !off_law; ++k) off_law = sc.mu[k] >= 0 && violation(k) > tol;
-    if (vmax == 0) break;
+    polish = vmax > 0 && off_law();
   }
 
   auto any_moved = [&] {
@@ -479,10 +482,7 @@ double solve(const Model& m, State& s, int c) {
       if (sc.mu[k] < 0) continue;
       const double tl = tension(k - 1, rest_of(k - 1)), th = tension(k, rest_of(k));
       const double vk = std::max(th - ex[k] * tl, tl - ex[k] * th);
-      // A point whose draining side is at its minimum length holds by construction.
-      const bool at_bound = (th > tl && rest_of(k - 1) <= sc.rest_min[k - 1] * (1 + 1e-9)) ||
-                            (tl > th && rest_of(k) <= sc.rest_min[k] * (1 + 1e-9));
-      if (at_bound) vb = std::max(vb, vk);
+      if (held_at_min(k, tl, th)) vb = std::max(vb, vk);
       else v = std::max(v, vk);
     }
     const double rel = tmax > 0 ? v / tmax : 0;

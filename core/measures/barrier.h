@@ -1,7 +1,7 @@
 #pragma once
-#include <cstdint>
 // Barrier measures of ETAG 27: the height between the upper and lower longitudinal cables
 // in the impacted module (normal to the impact direction), and deflections along it.
+#include <cstdint>
 #include <vector>
 
 #include "model/model.h"

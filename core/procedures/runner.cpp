@@ -244,6 +244,11 @@ RunResult run(const Model& m, const RunOptions& opt) {
   std::vector<std::string> run_warnings;         // said during the run, for summary.json
   std::vector<uint8_t> loose;                    // (n_node) 1: held by nothing (mark_loose)
   int loose_at = -1;                             // s.ring.n_broken when loose was marked
+  // The loose nodes, marked again only when a ring has torn since (cold: at the frames).
+  auto loose_now = [&]() -> const std::vector<uint8_t>& {
+    if (s.ring.n_broken != loose_at) mark_loose(m, s, loose), loose_at = s.ring.n_broken;
+    return loose;
+  };
   double wmax = 0;  // [N] largest node weight, the residual's scale
   for (int i = 0; i < m.nodes.size(); ++i) wmax = std::max(wmax, m.nodes.mass[i] * m.gravity.norm());
 
@@ -373,7 +378,7 @@ RunResult run(const Model& m, const RunOptions& opt) {
         if (out) out->append_sensors(s.t, sensor_val.data());
       }
       if (s.step % frame_every == 0) {
-        if (s.ring.n_broken != loose_at) mark_loose(m, s, loose), loose_at = s.ring.n_broken;
+        loose_now();
         const double defl = measures::max_deflection(s.x, x_pretest, dir_imp, loose);
         if (defl > max_defl) max_defl = defl, t_max_defl = s.t;
         max_defl_phase = std::max(max_defl_phase, measures::max_deflection(s.x, x_start, dir_imp, loose));
@@ -382,8 +387,7 @@ RunResult run(const Model& m, const RunOptions& opt) {
           // A block that went through the net falls on for the rest of the hold: nothing
           // to settle, and seconds of steps. It is taken out (its energy booked as
           // external, like a removal) and the run says so.
-          if (s.ring.n_broken != loose_at) mark_loose(m, s, loose), loose_at = s.ring.n_broken;
-          const double far = downstream_extent(m, s, dir_imp, loose);
+          const double far = downstream_extent(m, s, dir_imp, loose);  // marked above
           for (int b = 0; b < m.bodies.size(); ++b) {
             if (!s.active[b]) continue;
             if (s.bx[b].dot(dir_imp) - m.bodies.shape[b].bound_radius <= far + 1.0) continue;
@@ -461,7 +465,7 @@ RunResult run(const Model& m, const RunOptions& opt) {
     s.driven = -1;  // the next phase lets it go
     if (opt.progress) opt.progress->phase_end(p, phase_wall);
     // The phase's last state (the residual state of a hold) is always a frame.
-    if (s.ring.n_broken != loose_at) mark_loose(m, s, loose), loose_at = s.ring.n_broken;
+    loose_now();
     max_defl = std::max(max_defl, measures::max_deflection(s.x, x_pretest, dir_imp, loose));
     max_defl_phase = std::max(max_defl_phase, measures::max_deflection(s.x, x_start, dir_imp, loose));
     if (out) {
@@ -495,12 +499,12 @@ RunResult run(const Model& m, const RunOptions& opt) {
     // Boulders in the scene at the phase end: stopped (held by the net), or through it.
     double vb = 0;
     bool any = false, passed = false;
+    const double far = downstream_extent(m, s, dir_imp, loose);  // loose marked at the phase end
     for (int b = 0; b < m.bodies.size(); ++b) {
       if (!s.active[b]) continue;
       any = true;
       vb = std::max(vb, s.bv[b].norm());
-      if (s.ring.n_broken != loose_at) mark_loose(m, s, loose), loose_at = s.ring.n_broken;
-      passed = passed || s.bx[b].dot(dir_imp) - m.bodies.shape[b].bound_radius > downstream_extent(m, s, dir_imp, loose);
+      passed = passed || s.bx[b].dot(dir_imp) - m.bodies.shape[b].bound_radius > far;
     }
     if (passed_out) any = true, passed = true, vb = std::max(vb, v_out);
     // Stopped: an impact phase's boulder was braked to rest along the impact (it may be
@@ -563,7 +567,7 @@ RunResult run(const Model& m, const RunOptions& opt) {
         char buf[320];
         std::snprintf(buf, sizeof buf,
                       "phase '%s': %d ring(s) torn, the first at t = %.4f s (net '%s', row %d, ring %d: "
-                      "ring tension %.3g N over the ultimate %.3g N)",
+                      "perimeter tension %.3g N over the ultimate %.3g N)",
                       p.name.c_str(), s.ring.n_broken - rings_before, f["t_s"].get<double>(),
                       f["net"].get<std::string>().c_str(), f["row"].get<int>(), f["ring"].get<int>(),
                       f["peak_N"].get<double>(), ult);

@@ -2,6 +2,9 @@
 
 #include <cmath>
 
+#include "components/clip.h"
+#include "components/dissipator.h"
+
 namespace nf::scene {
 
 SolverOptions read_solver(Table& root, ModelBuilder& b) {
@@ -233,10 +236,7 @@ void read_sensors(Table& root, ModelBuilder& b) {
       const char* key = on_device ? "dissipator" : "clip";
       const std::string n = t.req_string(key);
       t.finish();
-      const std::vector<std::string>& names = on_device ? b.m.dissipators.name : b.m.clips.name;
-      int i = -1;
-      for (int k = 0; k < static_cast<int>(names.size()); ++k)
-        if (names[k] == n) i = k;
+      const int i = on_device ? dissipator::find(b.m, n) : clip::find(b.m, n);
       if (i < 0) {
         t.error(key, std::string("unknown ") + key + " " + quoted(n));
         continue;

@@ -118,7 +118,7 @@ std::vector<Outcome> run_accuracy(const std::string& scene, const std::vector<st
     sets.insert(sets.end(), o.setting.sets.begin(), o.setting.sets.end());
     try {
       SceneDoc doc = SceneDoc::parse(text, file);
-      for (const std::string& o : sets) doc.apply_override(o);
+      for (const std::string& set : sets) doc.apply_override(set);
       const Model m = build_model(doc);
       o.dt = m.dt;
       o.added_mass_rel = m.mass_scaling.added_rel;

@@ -23,13 +23,8 @@ TEST(Runner, BlockThroughTheNetIsTakenOutOfTheHold) {
 [solver]
 dt = 1e-4
 gravity = [0.0, -9.81, 0.0]
-)" + test::anchored_cable("[0.0, 0.0, 0.0]", "[2.0, 0.0, 0.0]", 4, 0.012) + R"(
-[[boulder]]
-name = "block"
-shape = "sphere"
-radius = 0.2
-mass = 100.0
-position = [1.0, 20.0, 3.0]
+)" + test::anchored_cable("[0.0, 0.0, 0.0]", "[2.0, 0.0, 0.0]", 4, 0.012) +
+                        test::sphere_boulder("block", 0.2, 100.0, "[1.0, 20.0, 3.0]") + R"(
 [[phase]]
 name = "impact"
 type = "impact"
@@ -69,13 +64,8 @@ TEST(Runner, DrivenBoulderKeepsItsSpeedAndItsSensorReadsTheReaction) {
 [solver]
 dt = 2e-5
 gravity = [0.0, 0.0, 0.0]
-)" + test::anchored_cable("[-1.0, 0.0, 0.0]", "[1.0, 0.0, 0.0]", 2, 0.01, "linear_density = 0.5\n") + R"(
-[[boulder]]
-name = "block"
-shape = "sphere"
-radius = 0.1
-mass = 50.0
-position = [0.0, 0.0, 5.0]
+)" + test::anchored_cable("[-1.0, 0.0, 0.0]", "[1.0, 0.0, 0.0]", 2, 0.01, "linear_density = 0.5\n") +
+                        test::sphere_boulder("block", 0.1, 50.0, "[0.0, 0.0, 5.0]") + R"(
 [contact]
 friction = 0.5
 damping_ratio = 0.3
