@@ -88,7 +88,7 @@ bool test_from_phases(SceneDoc& doc, bool quiet) {
     copy(impact, key, key);
   copy(impact, "duration", "impact_time");
   copy(eq_before, "duration", "equilibrium_time");
-  for (const char* key : {"damping", "residual_tol", "kinetic_damping"}) copy(eq_before, key, key);
+  for (const char* key : {"damping", "residual_tol", "kinetic_damping", "step_ratio"}) copy(eq_before, key, key);
   copy(eq_after, "duration", "hold_time");
   copy(eq_after, "duration", "removal_time");
   if (!quiet)

@@ -153,7 +153,7 @@ static double bar_k(const Model& m, int e) {
   return k + t0 / m.bars.rest_len[e];
 }
 
-void stiffness(const Model& m, const std::vector<double>& inv_mass, std::vector<double>& omega2) {
+void stiffness(const Model& m, const std::vector<double>& inv_mass, std::vector<double>& omega2, const State* /*as built*/) {
   const Bars& b = m.bars;
   for (int e = 0; e < b.size(); ++e) {
     const double k = bar_k(m, e);

@@ -25,7 +25,7 @@ void build(Table& root, ModelBuilder& b);  // [[cable]]
 int count(const Model& m);
 void forces(const Model& m, State& s);
 void energy(const Model& m, const State& s, Ledger& e);
-void stiffness(const Model& m, const std::vector<double>& inv_mass, std::vector<double>& omega2);
+void stiffness(const Model& m, const std::vector<double>& inv_mass, std::vector<double>& omega2, const State* s);
 std::string stiffest_at(const Model& m, int node);
 
 }  // namespace nf::cable

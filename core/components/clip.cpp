@@ -139,7 +139,7 @@ void forces(const Model& m, State& s) {
       const Vec3 fq[2] = {fe, -fe};
       for (int i = 0; i < 2; ++i) {
         const double w = s.inv_mass[q[i]];
-        if (w > 0) r += 0.5 * m.dt * s.v[q[i]].dot(fq[i]) + 0.125 * m.dt * m.dt * w * fq[i].squaredNorm();
+        if (w > 0) r += 0.5 * s.dt * s.v[q[i]].dot(fq[i]) + 0.125 * s.dt * s.dt * w * fq[i].squaredNorm();
       }
       released += r;
       continue;
@@ -163,7 +163,7 @@ void energy(const Model& m, const State& s, Ledger& led) {
   led.elastic += e;
 }
 
-void stiffness(const Model& m, const std::vector<double>& inv_mass, std::vector<double>& omega2) {
+void stiffness(const Model& m, const std::vector<double>& inv_mass, std::vector<double>& omega2, const State* /*as built*/) {
   const Clips& c = m.clips;
   for (int e = 0; e < c.size(); ++e) {
     const double wi = inv_mass[c.n0[e]], wj = inv_mass[c.n1[e]];

@@ -210,7 +210,7 @@ static double device_k(const Dissipators& d, int e) {
   return d.exhausts[e] ? d.k1[e] : std::max(d.k1[e], d.k3[e]);
 }
 
-void stiffness(const Model& m, const std::vector<double>& inv_mass, std::vector<double>& omega2) {
+void stiffness(const Model& m, const std::vector<double>& inv_mass, std::vector<double>& omega2, const State* /*as built*/) {
   const Dissipators& d = m.dissipators;
   for (int e = 0; e < d.size(); ++e) {
     const double k = device_k(d, e);

@@ -359,7 +359,7 @@ void kick(const Model& m, State& s, double h) {
 void drift(const Model& m, State& s) {
   const Posts& P = m.posts;
   PostState& ps = s.post;
-  const double dt = m.dt;
+  const double dt = s.dt;
   for (int p = 0; p < P.size(); ++p) {
     if (P.base[p] == PostBase::kFixed) continue;
     if (P.base[p] == PostBase::kFree) ps.x[p] += dt * ps.v[p];
@@ -444,7 +444,7 @@ void gather(const Model& m, State& s) {
     ps.max_compression[p] = std::max(ps.max_compression[p], nmax);
     ps.phase_max_compression[p] = std::max(ps.phase_max_compression[p], nmax);
   }
-  s.energy.damping += power * m.dt;
+  s.energy.damping += power * s.dt;
 }
 
 void energy(const Model& m, const State& s, Ledger& led) {
@@ -518,6 +518,33 @@ void stop(const Model& m, State& s) {
 
 void begin_phase(State& s) {
   std::fill(s.post.phase_max_compression.begin(), s.post.phase_max_compression.end(), 0.0);
+}
+
+void stiffness_weights(const Model& m, const State& s, std::vector<double>& inv_mass) {
+  const Posts& P = m.posts;
+  const PostState& ps = s.post;
+  for (int p = 0; p < P.size(); ++p) {
+    const double free = P.base[p] == PostBase::kFree ? 1.0 / ps.mass[p] : 0.0;
+    if (P.base[p] == PostBase::kFixed) continue;  // its attachments never move
+    for (int k = P.first_att[p]; k < P.first_att[p] + P.n_att[p]; ++k) {
+      const double r = P.att_height[k] - ps.pivot[p];
+      inv_mass[P.att_node[k]] = r * r / ps.inertia_t[p] + free;
+    }
+  }
+}
+
+double omega2_bound(const Model& m, const std::vector<double>& node_omega2, int* which) {
+  const Posts& P = m.posts;
+  double best = 0;
+  for (int p = 0; p < P.size(); ++p) {
+    double sum = 0;
+    for (int k = P.first_att[p]; k < P.first_att[p] + P.n_att[p]; ++k) sum += node_omega2[P.att_node[k]];
+    if (sum > best) {
+      best = sum;
+      if (which) *which = p;
+    }
+  }
+  return best;
 }
 
 }  // namespace nf::post

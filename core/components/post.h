@@ -44,5 +44,12 @@ double kinetic(const Model& m, const State& s);
 // the mass damping (coefficient alpha [1/s]) taken back out. Needs a force evaluation.
 double residual_force(const Model& m, const State& s, double alpha, int* which = nullptr);  // which: the post
 void stop(const Model& m, State& s);
+// Stable-step bound of the posts (the state's inertias). stiffness_weights() gives each
+// attachment node the inverse mass the post shows there [1/kg]: (h - pivot)^2 / I_t, plus
+// 1 / M for a free post. With node bounds computed on those weights, a post's rotation is
+// bounded by the sum of its attachments' rows, which omega2_bound() returns [1/s^2] (the
+// largest over the posts, and the post in *which).
+void stiffness_weights(const Model& m, const State& s, std::vector<double>& inv_mass);
+double omega2_bound(const Model& m, const std::vector<double>& node_omega2, int* which = nullptr);
 
 }  // namespace nf::post

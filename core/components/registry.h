@@ -30,9 +30,11 @@ struct ComponentKind {
   // Adds its kinetic, gravitational and elastic energy [J] to the ledger sample.
   void (*energy)(const Model& m, const State& s, Ledger& e);
   // Adds to each node's bound on omega^2 [1/s^2] for the stable time step (block
-  // Gershgorin: sum of k/m_i + k/sqrt(m_i m_j) over its elements); nullptr when none.
+  // Gershgorin: sum of k/m_i + k/sqrt(m_i m_j) over its elements), in the state s (a
+  // kind whose stiffness changes in a run: sliding segments drain) or, with nullptr, as
+  // built; nullptr when none.
   void (*stiffness)(const Model& m, const std::vector<double>& inv_mass,
-                    std::vector<double>& omega2);
+                    std::vector<double>& omega2, const State* s);
   // Describes the stiffest element of this kind at a node ("" when none), for messages.
   std::string (*stiffest_at)(const Model& m, int node);
 };

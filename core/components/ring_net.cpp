@@ -541,7 +541,7 @@ void forces(const Model& m, State& s) {
       double released = ring_elastic(rn, r, x, ep);
       for (int i = 0; i < 4; ++i) {
         const double w = s.inv_mass[q[i]];
-        if (w > 0) released += 0.5 * m.dt * s.v[q[i]].dot(fn[i]) + 0.125 * m.dt * m.dt * w * fn[i].squaredNorm();
+        if (w > 0) released += 0.5 * s.dt * s.v[q[i]].dot(fn[i]) + 0.125 * s.dt * s.dt * w * fn[i].squaredNorm();
       }
       work += released;
       perim[r] = tension[r] = 0;
@@ -572,7 +572,7 @@ double side_geo(const RingType& t) {
 
 }  // namespace
 
-void stiffness(const Model& m, const std::vector<double>& inv_mass, std::vector<double>& omega2) {
+void stiffness(const Model& m, const std::vector<double>& inv_mass, std::vector<double>& omega2, const State* /*as built*/) {
   const RingNets& rn = m.rings;
   for (int r = 0; r < rn.size(); ++r) {
     const RingType& t = rn.types[rn.type[r]];

@@ -462,7 +462,7 @@ double solve(const Model& m, State& s, int c) {
   moved = moved && any_moved();  // the safeguards may have brought it back to sticking
   double released = 0;
   if (moved) {
-    const double dt = m.dt;
+    const double dt = s.dt;
     double e0 = 0, e1 = 0, work = 0;
     for (int k = f; k < e; ++k) {
       const int a = sc.n0[k], b = sc.n1[k];
@@ -535,12 +535,14 @@ void energy(const Model& m, const State& s, Ledger& led) {
   led.elastic += e;
 }
 
-// Bound from the initial unstretched length; a segment that shortens while sliding stiffens
-// down to rest_min, which limit_shortening() keeps within the step's bound.
-void stiffness(const Model& m, const std::vector<double>& inv_mass, std::vector<double>& omega2) {
+// Bound from the unstretched length, initial or the state's; a segment that shortens while
+// sliding stiffens down to rest_min, which limit_shortening() keeps within the scene step's
+// bound.
+void stiffness(const Model& m, const std::vector<double>& inv_mass, std::vector<double>& omega2, const State* s) {
   const SlidingCables& sc = m.sliding;
+  const double* rest = s ? s->slide.rest.data() : sc.rest0.data();
   for (int k = 0; k < sc.segments(); ++k) {
-    const double kk = sc.ea[sc.cable[k]] / sc.rest0[k];
+    const double kk = sc.ea[sc.cable[k]] / rest[k];
     const double wi = inv_mass[sc.n0[k]], wj = inv_mass[sc.n1[k]];
     const double cross = std::sqrt(wi * wj);
     omega2[sc.n0[k]] += kk * (wi + cross);
@@ -555,7 +557,7 @@ int limit_shortening(Model& m) {
   double kc = 0, zeta = 0;
   const std::vector<double> all = node_omega2(m, &kc, &zeta);
   std::vector<double> own(n, 0.0);  // the sliding segments' share of each node's bound
-  stiffness(m, free_inv_mass(m), own);
+  stiffness(m, free_inv_mass(m), own, nullptr);
   // dt_i = 2 / sqrt(w_i) dashpot_factor(z) >= dt  <=>  w_i <= limit.
   const double d = 2 * dashpot_factor(zeta) / m.dt;
   const double limit = d * d;

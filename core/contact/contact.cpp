@@ -136,7 +136,7 @@ void build(Table& root, ModelBuilder& b) {
 void boulder_stage(const Model& m, State& s) {
   const ContactLaw& L = m.contact;
   const bool friction = m.has(kContactFriction);
-  const double dt = m.dt;
+  const double dt = s.dt;
   const ContactSet& cs = m.contact_set;
   const int nbar = cs.segments();
   const int nprim = nbar + static_cast<int>(cs.lone_node.size());
@@ -217,7 +217,7 @@ void boulder_stage(const Model& m, State& s) {
 void ground_stage(const Model& m, State& s) {
   const Ground& g = m.ground;
   const bool friction = m.has(kContactFriction) && g.law.friction > 0;
-  const double dt = m.dt;
+  const double dt = s.dt;
   double elastic = 0;
   Vec3* u = s.ground_u.data();
   // Nodes.

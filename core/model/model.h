@@ -154,6 +154,10 @@ struct Phase {
   double damping = 0;         // [1/s] mass-proportional damping coefficient alpha
   double residual_tol = 0;    // [-] equilibrium ends when max residual / weight below this
   bool kinetic_damping = false;  // dynamic relaxation: zero velocities at kinetic peaks
+  // [-] A relaxation (equilibrium with kinetic damping) steps at this fraction of the
+  // critical step estimated in its current state, never below the scene's dt: the static
+  // answer does not depend on the step. 0: the scene's dt.
+  double step_ratio = 0;
   std::vector<int> remove;    // boulders taken out of the scene at the phase start
   // Impact: the boulder launched at the phase start (-1: none).
   int boulder = -1;

@@ -6,6 +6,7 @@ namespace nf {
 
 State make_state(const Model& m) {
   State s;
+  s.dt = m.dt;
   const int nn = m.nodes.size(), nb = m.bodies.size();
   s.x = m.nodes.x0;
   s.v.assign(nn, Vec3::Zero());

@@ -51,6 +51,12 @@ struct Ledger {
 struct State {
   double t = 0;       // [s]
   int64_t step = 0;
+  // [s] The step of the running phase: the scene's dt, or an equilibrium phase's own
+  // relaxation step (Phase::step_ratio). t = t_base + (step - step_base) dt, with the base
+  // moved wherever dt changes (no drift from summing dt).
+  double dt = 0;
+  double t_base = 0;     // [s]
+  int64_t step_base = 0;
 
   // Nodes (n_node)
   std::vector<Vec3> x;           // [m]

@@ -17,6 +17,7 @@
 #include "components/sliding_cable.h"
 #include "netfall/version.h"
 #include "step/energy.h"
+#include "step/stable_dt.h"
 #include "step/step.h"
 
 namespace nf {
@@ -168,13 +169,24 @@ RunResult run(const Model& m, const RunOptions& opt) {
   const fs::path dir(opt.out_dir);
   if (!opt.out_dir.empty()) out = std::make_unique<RunWriter>((dir / "run.h5").string(), m, kVersion, kRevision);
 
-  const double dt = m.dt;
+  const double dt = m.dt;  // [s] the scene's step
   // Steps between samples, counted in double first (no int64 overflow for any rate).
   auto every = [&](double rate) {
-    return static_cast<int64_t>(std::clamp(std::round(1.0 / (rate * dt)), 1.0, 1e12));
+    return static_cast<int64_t>(std::clamp(std::round(1.0 / (rate * s.dt)), 1.0, 1e12));
   };
-  const int64_t frame_every = every(m.output.frame_rate);
-  const int64_t sensor_every = every(m.output.force_rate);
+  int64_t frame_every = every(m.output.frame_rate);
+  int64_t sensor_every = every(m.output.force_rate);
+  // Changes the step (a relaxation's own, or back to the scene's): the clock and the
+  // sampling restart from here.
+  auto set_dt = [&](double h) {
+    if (h == s.dt) return;
+    s.t_base = s.t;
+    s.step_base = s.step;
+    s.dt = h;
+    frame_every = every(m.output.frame_rate);
+    sensor_every = every(m.output.force_rate);
+  };
+  auto sample_due = [&](int64_t every_n) { return (s.step - s.step_base) % every_n == 0; };
   const int ns = m.sensors.size();
   std::vector<double> sensor_val(ns, 0.0), sensor_max(ns, 0.0);
   auto read_sensors = [&] {
@@ -228,7 +240,7 @@ RunResult run(const Model& m, const RunOptions& opt) {
                   !finite ? "non-finite state" : blowup ? "the energy grew without a source" : "a speed above 2000 m/s");
     r.message = buf + culprit(m, s);
     std::snprintf(buf, sizeof buf, " (energy balance error %.3g %%, dt = %.4g s, estimated critical step %.4g s)",
-                  100 * (finite ? growth / std::max(w.scale, 1e-300) : NAN), dt, m.dt_critical);
+                  100 * (finite ? growth / std::max(w.scale, 1e-300) : NAN), s.dt, m.dt_critical);
     r.message += buf;
     r.unstable = true;
     return false;
@@ -295,7 +307,18 @@ RunResult run(const Model& m, const RunOptions& opt) {
       sample_energy(m, s);
       s.energy.external += s.energy.total() - e_before;
     }
-    const int64_t n_steps = static_cast<int64_t>(std::clamp(std::round(p.duration / dt), 1.0, 1e12));
+    // A relaxation steps near the critical step of its current state (sliding segments that
+    // drained in an impact are stiffer than built), checked again at every frame.
+    const bool relax = p.type == PhaseType::kEquilibrium && p.kinetic_damping && p.step_ratio > 0;
+    auto relax_dt = [&] {
+      const double crit = estimate_stable_step(m, &s).dt_critical;
+      return std::isfinite(crit) ? std::max(dt, p.step_ratio * crit) : dt;  // nothing moves: the scene's
+    };
+    set_dt(relax ? relax_dt() : dt);
+    double dt_min = s.dt, dt_max = s.dt;  // [s] the phase's steps
+    const double t_end = t_start + p.duration;
+    const int64_t n_steps = relax ? static_cast<int64_t>(1e12)  // ends on t_end below
+                                  : static_cast<int64_t>(std::clamp(std::round(p.duration / dt), 1.0, 1e12));
     std::fill(sensor_max.begin(), sensor_max.end(), 0.0);
     const std::vector<Vec3> x_start = s.x;
     double max_defl = 0, max_defl_phase = 0, t_max_defl = t_start;
@@ -373,11 +396,11 @@ RunResult run(const Model& m, const RunOptions& opt) {
           }
         }
       }
-      if (s.step % sensor_every == 0) {
+      if (sample_due(sensor_every)) {
         read_sensors();
         if (out) out->append_sensors(s.t, sensor_val.data());
       }
-      if (s.step % frame_every == 0) {
+      if (sample_due(frame_every)) {
         loose_now();
         const double defl = measures::max_deflection(s.x, x_pretest, dir_imp, loose);
         if (defl > max_defl) max_defl = defl, t_max_defl = s.t;
@@ -443,6 +466,10 @@ RunResult run(const Model& m, const RunOptions& opt) {
             break;
           }
         }
+        if (relax) {
+          set_dt(relax_dt());
+          dt_min = std::min(dt_min, s.dt), dt_max = std::max(dt_max, s.dt);
+        }
       }
       if ((s.step & 1023) == 0 && opt.progress) {
         const auto now = Clock::now();
@@ -460,6 +487,10 @@ RunResult run(const Model& m, const RunOptions& opt) {
         r.message = "stopped after max_steps = " + std::to_string(opt.max_steps);
         break;
       }
+      if (relax && s.t >= t_end - 0.5 * s.dt) {
+        ++i;
+        break;
+      }
     }
     const double phase_wall = std::chrono::duration<double>(Clock::now() - phase_wall0).count();
     s.driven = -1;  // the next phase lets it go
@@ -469,7 +500,7 @@ RunResult run(const Model& m, const RunOptions& opt) {
     max_defl = std::max(max_defl, measures::max_deflection(s.x, x_pretest, dir_imp, loose));
     max_defl_phase = std::max(max_defl_phase, measures::max_deflection(s.x, x_start, dir_imp, loose));
     if (out) {
-      if (s.step % frame_every != 0) out->append_frame(s);
+      if (!sample_due(frame_every)) out->append_frame(s);
       out->append_phase(p.name, type_name(p.type), t_start, s.t, i);
     }
 
@@ -480,6 +511,8 @@ RunResult run(const Model& m, const RunOptions& opt) {
     pj["t_start"] = t_start;
     pj["t_end"] = s.t;
     pj["steps"] = i;
+    pj["dt_s"] = dt_min;      // [s] the phase's step (a relaxation's smallest)
+    pj["dt_max_s"] = dt_max;  // [s] a relaxation's largest
     pj["wall_s"] = phase_wall;
     pj["max_deflection_m"] = max_defl;              // from the pre-test configuration
     pj["max_deflection_t"] = t_max_defl;            // [s] when it occurred (a frame time)

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "components/post.h"
 #include "components/registry.h"
 
 namespace nf {
@@ -15,17 +16,23 @@ std::vector<double> free_inv_mass(const Model& m) {
   return inv_mass;
 }
 
-std::vector<double> node_omega2(const Model& m, double* kc_out, double* zeta_out) {
+std::vector<double> node_omega2(const Model& m, double* kc_out, double* zeta_out, const State* s) {
   const int n = m.nodes.size();
-  const std::vector<double> inv_mass = free_inv_mass(m);
+  std::vector<double> inv_mass = s ? s->inv_mass : free_inv_mass(m);
+  // In a state the posts' attachments move with their posts, with the inverse mass the
+  // post shows at each (as built they are left out: the posts are heavy next to the net).
+  if (s && m.posts.size() > 0) post::stiffness_weights(m, *s, inv_mass);
   std::vector<double> omega2(n, 0.0);
 
   for (const ComponentKind& k : component_kinds())
-    if (k.stiffness && k.count && k.count(m) > 0) k.stiffness(m, inv_mass, omega2);
+    if (k.stiffness && k.count && k.count(m) > 0) k.stiffness(m, inv_mass, omega2, s);
 
-  // Penalty contact: a node touching a boulder or the ground feels k on top of its elements.
+  // Penalty contact: a node touching a boulder or the ground feels k on top of its elements
+  // (boulder contact only while a boulder is in the scene, when a state is given).
+  bool boulder = s == nullptr;
+  for (int b = 0; s && b < m.bodies.size(); ++b) boulder = boulder || s->active[b];
   double zeta = 0, kc = 0;
-  if (m.has(kContact)) {
+  if (m.has(kContact) && boulder) {
     kc = m.contact.stiffness;
     zeta = m.contact.damping_ratio;
   }
@@ -48,22 +55,32 @@ std::vector<double> node_omega2(const Model& m, double* kc_out, double* zeta_out
   return omega2;
 }
 
-StableStep estimate_stable_step(const Model& m) {
+StableStep estimate_stable_step(const Model& m, const State* s) {
   const int n = m.nodes.size();
   double kc = 0, zeta = 0;
-  const std::vector<double> omega2 = node_omega2(m, &kc, &zeta);
+  const std::vector<double> omega2 = node_omega2(m, &kc, &zeta, s);
 
   StableStep r;
+  // A post's attachments are no free nodes: the post's rotation is bounded by their sum.
+  std::vector<uint8_t> attached(n, 0);
+  if (s)
+    for (int k = 0; k < static_cast<int>(m.posts.att_node.size()); ++k) attached[m.posts.att_node[k]] = 1;
   for (int i = 0; i < n; ++i)
-    if (omega2[i] > r.omega2) {
+    if (!attached[i] && omega2[i] > r.omega2) {
       r.omega2 = omega2[i];
       r.node = i;
     }
+  int post_at = -1;
+  if (s && m.posts.size() > 0) {
+    const double w2 = post::omega2_bound(m, omega2, &post_at);
+    if (w2 > r.omega2) r.omega2 = w2, r.node = -1;
+    else post_at = -1;
+  }
   // Rigid bodies on the ground or against the net: their own contact frequency.
   for (int b = 0; b < m.bodies.size(); ++b)
-    if (kc > 0 && kc / m.bodies.mass[b] > r.omega2) {
+    if (kc > 0 && (!s || s->active[b]) && kc / m.bodies.mass[b] > r.omega2) {
       r.omega2 = kc / m.bodies.mass[b];
-      r.node = -1;
+      r.node = -1, post_at = -1;
     }
   if (r.omega2 > 0) {
     // The dashpot shortens the stable step: dt = 2/omega (sqrt(1 + z^2) - z).
@@ -76,6 +93,8 @@ StableStep estimate_stable_step(const Model& m) {
         if (!d.empty()) r.element = d;
       }
     if (r.element.empty() && kc > 0) r.element = "contact penalty stiffness";
+  } else if (post_at >= 0) {
+    r.element = "the rotation of post '" + m.posts.name[post_at] + "' on its cables";
   } else if (kc > 0) {
     r.element = "contact penalty stiffness on a boulder";
   }

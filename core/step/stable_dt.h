@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "model/model.h"
+#include "model/state.h"
 
 namespace nf {
 
@@ -18,7 +19,10 @@ struct StableStep {
   double omega2 = 0;          // [1/s^2] the bound there
 };
 
-StableStep estimate_stable_step(const Model& m);
+// As built (s = nullptr: the initial rest lengths, every boulder able to touch the net), or
+// in a state: the sliding segments' current lengths, boulder contact only while a boulder
+// is in the scene.
+StableStep estimate_stable_step(const Model& m, const State* s = nullptr);
 
 // 1 / mass [1/kg] of every node, 0 for a massless node or one an anchor holds for good:
 // the weights of the Gershgorin bound.
@@ -29,6 +33,7 @@ inline double dashpot_factor(double zeta) { return std::sqrt(1 + zeta * zeta) - 
 
 // The Gershgorin bound omega^2 [1/s^2] of every node (0 for a node that never moves), and
 // the contact penalty [N/m] and damping ratio [-] it includes.
-std::vector<double> node_omega2(const Model& m, double* kc = nullptr, double* zeta = nullptr);
+std::vector<double> node_omega2(const Model& m, double* kc = nullptr, double* zeta = nullptr,
+                                const State* s = nullptr);
 
 }  // namespace nf

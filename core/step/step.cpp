@@ -68,7 +68,7 @@ inline void kick(const Model& m, State& s, double h) {
 }
 
 inline void drift(const Model& m, State& s) {
-  const double dt = m.dt;
+  const double dt = s.dt;
   const int n = m.nodes.size();
   Vec3* x = s.x.data();
   const Vec3* v = s.v.data();
@@ -121,7 +121,7 @@ void compute_forces(const Model& m, State& s, bool profile) {
         s.bt[b] -= a * s.bL[b];
         p += a * (m.bodies.mass[b] * s.bv[b].squaredNorm() + s.bL[b].dot(s.bw[b]));
       }
-      s.energy.damping += p * m.dt;
+      s.energy.damping += p * s.dt;
     });
   // Kinds with their own degrees of freedom collect the forces on their attached nodes.
   if (!m.gather_kernels.empty())
@@ -131,14 +131,14 @@ void compute_forces(const Model& m, State& s, bool profile) {
 
 void step(const Model& m, State& s, bool profile) {
   run_stage(s, kStageIntegrate, profile, [&] {
-    kick(m, s, 0.5 * m.dt);
+    kick(m, s, 0.5 * s.dt);
     drift(m, s);
   });
   compute_forces(m, s, profile);
-  run_stage(s, kStageIntegrate, profile, [&] { kick(m, s, 0.5 * m.dt); });
+  run_stage(s, kStageIntegrate, profile, [&] { kick(m, s, 0.5 * s.dt); });
   --s.stats.calls[kStageIntegrate];  // one integration per step, in two halves
   ++s.step;
-  s.t = static_cast<double>(s.step) * m.dt;  // no drift from summing dt
+  s.t = s.t_base + static_cast<double>(s.step - s.step_base) * s.dt;  // no drift from summing dt
 }
 
 }  // namespace nf

@@ -232,20 +232,32 @@ TEST(Post, StaticCompressionOfAGuyedPost) {
 
 // 4. A slender post loaded beyond P_cr is flagged; a stout one is not.
 // Kinetic damping alone (no mass damping) settles the guyed post: the post's own momentum
-// is zeroed at each kinetic peak with the nodes', and the ledger books exactly that.
+// is zeroed at each kinetic peak with the nodes', and the ledger books exactly that (at the
+// scene's step, where the integrator's own energy error is negligible). At the relaxation's
+// own step (the default, 0.7 of the critical step the post's rotation sets) it settles to
+// the same compression in fewer steps, the ledger then carrying the integrator's O(dt^2)
+// error of the steps near the limit.
 TEST(Post, KineticDampingStopsThePostToo) {
-  const Model m = model_from(guyed_scene(20e3, "hinged", 0.002, 0, 2.0) + "kinetic_damping = true\nresidual_tol = 1e-5\n");
-  RunResult r = run(m, RunOptions{});
-  ASSERT_TRUE(r.completed) << r.message;
-  const State& s = r.state;
-  const nlohmann::json& ph = r.summary["phases"][0];
-  std::printf("[post] kinetic damping only: settled at t = %.4f s (bound 2 s), residual %.3e, balance %.3e\n",
-              ph["t_end"].get<double>(), ph.value("residual_rel", -1.0),
-              r.summary["energy"]["balance_error_rel"].get<double>());
-  EXPECT_LT(ph["t_end"].get<double>(), 1.999);  // ended on its residual
-  const double cf = closed_form_compression(m, s, 0);
-  EXPECT_NEAR(s.post.base_compression[0] / cf, 1.0, 1e-3);
-  EXPECT_LT(std::abs(r.summary["energy"]["balance_error_rel"].get<double>()), 1e-6);
+  int64_t steps[2] = {0, 0};
+  for (const char* ratio : {"0", "0.7"}) {
+    const bool own = std::string(ratio) != "0";
+    const Model m = model_from(guyed_scene(20e3, "hinged", 0.002, 0, 2.0) +
+                               "kinetic_damping = true\nresidual_tol = 1e-5\nstep_ratio = " + ratio + "\n");
+    RunResult r = run(m, RunOptions{});
+    ASSERT_TRUE(r.completed) << r.message;
+    const State& s = r.state;
+    const nlohmann::json& ph = r.summary["phases"][0];
+    steps[own] = ph["steps"].get<int64_t>();
+    std::printf("[post] kinetic damping only, step_ratio %s: settled at t = %.4f s (bound 2 s) in %lld steps of "
+                "%.3g s, residual %.3e, balance %.3e\n",
+                ratio, ph["t_end"].get<double>(), static_cast<long long>(steps[own]), ph["dt_s"].get<double>(),
+                ph.value("residual_rel", -1.0), r.summary["energy"]["balance_error_rel"].get<double>());
+    EXPECT_LT(ph["t_end"].get<double>(), 1.999);  // ended on its residual
+    const double cf = closed_form_compression(m, s, 0);
+    EXPECT_NEAR(s.post.base_compression[0] / cf, 1.0, 1e-3);
+    EXPECT_LT(std::abs(r.summary["energy"]["balance_error_rel"].get<double>()), own ? 1e-3 : 1e-6);
+  }
+  EXPECT_LT(steps[1], steps[0] / 2);
 }
 
 TEST(Post, CompressionAboveTheEulerLoadIsFlagged) {
