@@ -27,6 +27,7 @@ State make_state(const Model& m) {
   }
   // A boulder that an impact phase launches waits outside the scene until then.
   s.active.assign(nb, 1);
+  s.inertia_scale.assign(nb, 1.0);
   for (const Phase& p : m.phases)
     if (p.boulder >= 0) s.active[p.boulder] = 0;
   s.bf.assign(nb, Vec3::Zero());

@@ -71,6 +71,10 @@ struct State {
   std::vector<Vec3> bw;       // [rad/s] angular velocity, world frame
   std::vector<Vec3> bf, bt;   // [N], [N m] force and torque of the current step
   std::vector<uint8_t> active;  // 1 while the body takes part (launched, not removed)
+  // [-] Factor on the body's inertia (mass and moments), 1 but in a relaxation, where a
+  // boulder at rest in the net moves on fictitious inertia at the net's pace; its weight
+  // stays m g.
+  std::vector<double> inertia_scale;
   int driven = -1;              // body held at its velocity this phase (a pull), or -1
 
   // Bars (n_bar)

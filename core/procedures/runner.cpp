@@ -61,6 +61,8 @@ void prepare_run_folder(const std::string& dir, bool force) {
 
 namespace {
 
+constexpr double kBoulderInertiaMargin = 10;  // [-] see inertia_needed in run()
+
 const char* type_name(PhaseType t) {
   return t == PhaseType::kEquilibrium ? "equilibrium" : t == PhaseType::kImpact ? "impact" : "dynamic";
 }
@@ -316,6 +318,33 @@ RunResult run(const Model& m, const RunOptions& opt) {
     };
     set_dt(relax ? relax_dt() : dt);
     double dt_min = s.dt, dt_max = s.dt;  // [s] the phase's steps
+    // A boulder at rest in the net settles on fictitious inertia (State::inertia_scale): its
+    // mass and moments m_f and I_f >= m_f R^2 with m_f = 10 N k_c dt^2 / (r df)^2 (R its
+    // bounding radius, r the step_ratio, df the dashpot's factor, N twice its contacts and at
+    // least 8; 1 instead of 10 is the least that keeps its contacts stable at the step, the
+    // 4 of the bound's coupling and friction terms folded in). On its own mass a 660 kg
+    // block creeps for seconds against a net the kinetic damping keeps stopping; at the
+    // least mass it chatters against its contacts and keeps the net's kinetic energy
+    // peaking (barrier A's hold: 100k steps at 1, 78k at 10, 97k at 100).
+    auto body_contacts = [&](int b) {
+      const size_t np = static_cast<size_t>(nprim);
+      return static_cast<int>(std::count(s.contact_on.begin() + b * np, s.contact_on.begin() + (b + 1) * np, 1));
+    };
+    auto inertia_needed = [&](int b) {
+      const double df = dashpot_factor(m.contact.damping_ratio), r = p.step_ratio;
+      const double n = std::max(8, 2 * body_contacts(b));
+      const double mf = n * m.contact.stiffness * s.dt * s.dt / (r * df * r * df);  // [kg]
+      const double R = m.bodies.shape[b].bound_radius;
+      const double f = std::max(mf / m.bodies.mass[b], mf * R * R / m.bodies.inertia[b].minCoeff());
+      return std::min(1.0, kBoulderInertiaMargin * f);
+    };
+    auto body_spin = [&](int b) {
+      const Mat3 R = s.bq[b].toRotationMatrix();
+      s.bw[b] = R * (R.transpose() * s.bL[b]).cwiseQuotient(s.inertia_scale[b] * m.bodies.inertia[b]);
+    };
+    auto body_kinetic = [&](int b) {
+      return 0.5 * s.inertia_scale[b] * m.bodies.mass[b] * s.bv[b].squaredNorm() + 0.5 * s.bL[b].dot(s.bw[b]);
+    };
     const double t_end = t_start + p.duration;
     const int64_t n_steps = relax ? static_cast<int64_t>(1e12)  // ends on t_end below
                                   : static_cast<int64_t>(std::clamp(std::round(p.duration / dt), 1.0, 1e12));
@@ -375,13 +404,21 @@ RunResult run(const Model& m, const RunOptions& opt) {
         // 0.8 kN off equilibrium for 2 s of barrier A's hold).
         for (int b = 0; b < m.bodies.size(); ++b) {
           if (!s.active[b]) continue;
+          bool quenched = false;
           if (s.bf[b].dot(s.bv[b]) < 0) {
-            s.energy.damping += 0.5 * m.bodies.mass[b] * s.bv[b].squaredNorm();
+            s.energy.damping += 0.5 * s.inertia_scale[b] * m.bodies.mass[b] * s.bv[b].squaredNorm();
             s.bv[b].setZero();
+            quenched = true;
           }
           if (s.bt[b].dot(s.bw[b]) < 0) {
             s.energy.damping += 0.5 * s.bL[b].dot(s.bw[b]);
             s.bL[b].setZero(), s.bw[b].setZero();
+          }
+          // Brought to rest by the net: from here on it settles on fictitious inertia.
+          if (relax && quenched && s.inertia_scale[b] == 1 && body_contacts(b) > 0) {
+            s.energy.damping += 0.5 * s.bL[b].dot(s.bw[b]);
+            s.bL[b].setZero(), s.bw[b].setZero();
+            s.inertia_scale[b] = inertia_needed(b);
           }
         }
       }
@@ -453,7 +490,7 @@ RunResult run(const Model& m, const RunOptions& opt) {
           // Nor is a boulder still sinking into the net.
           for (int b = 0; b < m.bodies.size(); ++b)
             if (s.active[b]) {
-              const double r = (s.bf[b] + s.damping * m.bodies.mass[b] * s.bv[b]).norm();
+              const double r = (s.bf[b] + s.damping * s.inertia_scale[b] * m.bodies.mass[b] * s.bv[b]).norm();
               if (r > fmax) fmax = r, at_body = b, at_node = at_post = -1;
             }
           residual = fmax / wscale;
@@ -469,6 +506,19 @@ RunResult run(const Model& m, const RunOptions& opt) {
         if (relax) {
           set_dt(relax_dt());
           dt_min = std::min(dt_min, s.dt), dt_max = std::max(dt_max, s.dt);
+          // A boulder on fictitious inertia that the step or its contacts have outgrown gets
+          // more (twice what it needs), its momentum kept and the kinetic energy it loses
+          // booked as damping.
+          for (int b = 0; b < m.bodies.size(); ++b) {
+            if (!s.active[b] || s.inertia_scale[b] == 1) continue;
+            const double need = inertia_needed(b);
+            if (need <= s.inertia_scale[b]) continue;
+            const double f = std::min(1.0, 2 * need), ke0 = body_kinetic(b);
+            s.bv[b] *= s.inertia_scale[b] / f;
+            s.inertia_scale[b] = f;
+            body_spin(b);
+            s.energy.damping += ke0 - body_kinetic(b);
+          }
         }
       }
       if ((s.step & 1023) == 0 && opt.progress) {
@@ -491,6 +541,14 @@ RunResult run(const Model& m, const RunOptions& opt) {
         ++i;
         break;
       }
+    }
+    // A relaxation ends at rest: the fictitious inertia's kinetic energy is booked as
+    // damping, and the boulders get their own inertia back.
+    for (int b = 0; b < m.bodies.size(); ++b) {
+      if (s.inertia_scale[b] == 1) continue;
+      s.energy.damping += body_kinetic(b);
+      s.bv[b].setZero(), s.bL[b].setZero(), s.bw[b].setZero();
+      s.inertia_scale[b] = 1;
     }
     const double phase_wall = std::chrono::duration<double>(Clock::now() - phase_wall0).count();
     s.driven = -1;  // the next phase lets it go

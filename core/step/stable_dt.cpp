@@ -78,7 +78,8 @@ StableStep estimate_stable_step(const Model& m, const State* s) {
   }
   // Rigid bodies on the ground or against the net: their own contact frequency.
   for (int b = 0; b < m.bodies.size(); ++b)
-    if (kc > 0 && (!s || s->active[b]) && kc / m.bodies.mass[b] > r.omega2) {
+    // (A boulder on fictitious inertia in a relaxation is kept within the step by the runner.)
+    if (kc > 0 && (!s || (s->active[b] && s->inertia_scale[b] == 1)) && kc / m.bodies.mass[b] > r.omega2) {
       r.omega2 = kc / m.bodies.mass[b];
       r.node = -1, post_at = -1;
     }

@@ -110,5 +110,84 @@ driven = true
   EXPECT_LT(std::abs(r.summary["energy"]["balance_error_rel"].get<double>()), 1e-3);
 }
 
+// A 100 kg sphere dropped between two parallel strings, then a hold (kinetic damping, no
+// contact friction: one equilibrium). At the relaxation's own step, with the sphere on
+// fictitious inertia once the strings have stopped it, it comes to the same rest as plain
+// kinetic damping at the scene's step with its own mass, in a fraction of the steps; the
+// anchors then carry the whole weight, and the sphere leaves the phase at rest on its own
+// inertia again.
+TEST(Runner, BoulderRelaxesOnFictitiousInertiaToTheSameRest) {
+  auto scene = [](const char* ratio) {
+    std::string t = R"(
+[solver]
+dt = 1e-5
+gravity = [0.0, -9.81, 0.0]
+[contact]
+friction = 0.0
+)";
+    for (const char* side : {"n", "p"}) {
+      const std::string z = std::string(side) == "n" ? "-0.1" : "0.1", c = std::string("c") + side;
+      t += "[[point]]\nname = \"" + c + ".a\"\nposition = [-1.0, 0.0, " + z + "]\n[[point]]\nname = \"" + c +
+           ".b\"\nposition = [1.0, 0.0, " + z + "]\n[[anchor]]\npoint = \"" + c + ".a\"\n[[anchor]]\npoint = \"" +
+           c + ".b\"\n[[cable]]\nname = \"" + c + "\"\npoints = [\"" + c + ".a\", \"" + c +
+           ".b\"]\nsegments = 8\ndiameter = 0.012\n";
+    }
+    t += test::sphere_boulder("block", 0.2, 100.0, "[0.0, 5.0, 0.0]");
+    t += R"(
+[[phase]]
+name = "drop"
+type = "impact"
+duration = 0.05
+boulder = "block"
+target = [0.0, 0.0, 0.0]
+direction = [0.0, -1.0, 0.0]
+speed = 0.2
+gap = 0.01
+[[phase]]
+name = "hold"
+type = "equilibrium"
+duration = 10.0
+kinetic_damping = true
+residual_tol = 1e-4
+step_ratio = )" + std::string(ratio) + "\n";
+    return t;
+  };
+  const RunResult own = run(build(scene("0.7")), RunOptions{});
+  const Model mp = build(scene("0"));
+  const RunResult plain = run(mp, RunOptions{});
+  ASSERT_TRUE(own.completed) << own.message;
+  ASSERT_TRUE(plain.completed) << plain.message;
+  const auto& ho = own.summary["phases"][1];
+  const auto& hp = plain.summary["phases"][1];
+  const int64_t n_own = ho["steps"].get<int64_t>(), n_plain = hp["steps"].get<int64_t>();
+  std::printf("[runner] sphere on strings, hold: own step %lld steps (dt %.3g..%.3g s, %.3f s), plain %lld steps "
+              "(%.3f s); rest y %.7f / %.7f m; balance %.2e / %.2e\n",
+              static_cast<long long>(n_own), ho["dt_s"].get<double>(), ho["dt_max_s"].get<double>(),
+              ho["t_end"].get<double>() - ho["t_start"].get<double>(), static_cast<long long>(n_plain),
+              hp["t_end"].get<double>() - hp["t_start"].get<double>(), own.state.bx[0].y(), plain.state.bx[0].y(),
+              own.summary["energy"]["balance_error_rel"].get<double>(),
+              plain.summary["energy"]["balance_error_rel"].get<double>());
+  for (const auto* h : {&ho, &hp}) {
+    EXPECT_LT((*h)["residual_rel"].get<double>(), 1e-4);  // ended on its residual
+    EXPECT_LT((*h)["t_end"].get<double>() - (*h)["t_start"].get<double>(), 9.99);
+  }
+  EXPECT_LT(n_own, n_plain / 3);
+  EXPECT_NEAR(own.state.bx[0].y(), plain.state.bx[0].y(), 1e-5);
+  EXPECT_NEAR(own.state.bx[0].x(), plain.state.bx[0].x(), 1e-5);
+  EXPECT_NEAR(own.state.bx[0].z(), plain.state.bx[0].z(), 1e-5);
+  // The anchors hold the sphere and the strings' nodes, to the residual: at most 1e-4 of
+  // the sphere's weight out of balance on the sphere and on each free node.
+  double weight = 100.0 * 9.81;
+  int free_nodes = 0;
+  for (int i = 0; i < mp.nodes.size(); ++i) weight += mp.nodes.mass[i] * 9.81, free_nodes += own.state.inv_mass[i] > 0;
+  Vec3 held = Vec3::Zero();
+  for (const Vec3& r : own.state.reaction) held += r;
+  EXPECT_NEAR(held.y(), weight, (free_nodes + 1) * 1e-4 * 100.0 * 9.81);
+  EXPECT_EQ(own.state.inertia_scale[0], 1.0);
+  EXPECT_EQ(own.state.bv[0], Vec3::Zero());
+  for (const RunResult* r : {&own, &plain})
+    EXPECT_LT(std::abs(r->summary["energy"]["balance_error_rel"].get<double>()), 1e-4);
+}
+
 }  // namespace
 }  // namespace nf
