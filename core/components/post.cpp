@@ -533,12 +533,26 @@ void stiffness_weights(const Model& m, const State& s, std::vector<double>& inv_
   }
 }
 
+double omega2_of(const Model& m, const std::vector<double>& node_omega2, int p) {
+  const Posts& P = m.posts;
+  double sum = 0;
+  for (int k = P.first_att[p]; k < P.first_att[p] + P.n_att[p]; ++k) sum += node_omega2[P.att_node[k]];
+  return sum;
+}
+
+void scale_inertia(State& s, int p, double g) {
+  PostState& ps = s.post;
+  ps.mass[p] *= g;
+  ps.inertia_t[p] *= g;
+  ps.inertia_a[p] *= g;
+  ps.L[p] *= g;
+}
+
 double omega2_bound(const Model& m, const std::vector<double>& node_omega2, int* which) {
   const Posts& P = m.posts;
   double best = 0;
   for (int p = 0; p < P.size(); ++p) {
-    double sum = 0;
-    for (int k = P.first_att[p]; k < P.first_att[p] + P.n_att[p]; ++k) sum += node_omega2[P.att_node[k]];
+    const double sum = omega2_of(m, node_omega2, p);
     if (sum > best) {
       best = sum;
       if (which) *which = p;

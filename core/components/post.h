@@ -51,5 +51,11 @@ void stop(const Model& m, State& s);
 // largest over the posts, and the post in *which).
 void stiffness_weights(const Model& m, const State& s, std::vector<double>& inv_mass);
 double omega2_bound(const Model& m, const std::vector<double>& node_omega2, int* which = nullptr);
+// Relaxation: post p's inertia (mass and moments, its angular momentum with them: the
+// angular velocity kept) times g [-]; the weight is untouched. The caller books the
+// kinetic energy it changes.
+void scale_inertia(State& s, int p, double g);
+// The largest Gershgorin bound [1/s^2] over the attachments of post p.
+double omega2_of(const Model& m, const std::vector<double>& node_omega2, int p);
 
 }  // namespace nf::post

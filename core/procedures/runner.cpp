@@ -317,6 +317,27 @@ RunResult run(const Model& m, const RunOptions& opt) {
       return std::isfinite(crit) ? std::max(dt, p.step_ratio * crit) : dt;  // nothing moves: the scene's
     };
     set_dt(relax ? relax_dt() : dt);
+    // The posts relax on fictitious inertia too: each post's rotation is put at half the
+    // nodes' bound (never above its own inertia), their kinetic energy's change booked as
+    // damping. On their own a heavy post on soft cables turns for seconds after the net
+    // has settled (barrier B's holds: the residual largest at the posts for 2 s).
+    std::vector<double> post_scale(m.posts.size(), 1.0);  // [-] this relaxation's factors
+    if (relax && m.posts.size() > 0) {
+      const std::vector<double> w2 = node_omega2(m, nullptr, nullptr, &s);
+      std::vector<uint8_t> att(m.nodes.size(), 0);
+      for (int n : m.posts.att_node) att[n] = 1;
+      double w2n = 0;  // [1/s^2] the nodes' largest bound
+      for (int n = 0; n < m.nodes.size(); ++n)
+        if (!att[n]) w2n = std::max(w2n, w2[n]);
+      const double ke0 = post::kinetic(m, s);
+      for (int q = 0; q < m.posts.size(); ++q) {
+        const double g = 2 * post::omega2_of(m, w2, q) / w2n;
+        if (!(g > 0 && g < 1)) continue;
+        post::scale_inertia(s, q, g);
+        post_scale[q] = g;
+      }
+      s.energy.damping += ke0 - post::kinetic(m, s);
+    }
     double dt_min = s.dt, dt_max = s.dt;  // [s] the phase's steps
     // A boulder at rest in the net settles on fictitious inertia (State::inertia_scale): its
     // mass and moments m_f and I_f >= m_f R^2 with m_f = 10 N k_c dt^2 / (r df)^2 (R its
@@ -543,12 +564,25 @@ RunResult run(const Model& m, const RunOptions& opt) {
       }
     }
     // A relaxation ends at rest: the fictitious inertia's kinetic energy is booked as
-    // damping, and the boulders get their own inertia back.
+    // damping, and the boulders and posts get their own inertia back.
+    nlohmann::json relax_j = nlohmann::json::object();
+    if (relax) {
+      nlohmann::json bj = nlohmann::json::object(), pj_ = nlohmann::json::object();
+      for (int b = 0; b < m.bodies.size(); ++b)
+        if (s.active[b]) bj[m.bodies.name[b]] = s.inertia_scale[b];
+      for (int q = 0; q < m.posts.size(); ++q) pj_[m.posts.name[q]] = post_scale[q];
+      relax_j = {{"step_ratio", p.step_ratio}, {"boulder_inertia_scale", bj}, {"post_inertia_scale", pj_}};
+    }
     for (int b = 0; b < m.bodies.size(); ++b) {
       if (s.inertia_scale[b] == 1) continue;
       s.energy.damping += body_kinetic(b);
       s.bv[b].setZero(), s.bL[b].setZero(), s.bw[b].setZero();
       s.inertia_scale[b] = 1;
+    }
+    if (std::any_of(post_scale.begin(), post_scale.end(), [](double g) { return g != 1; })) {
+      s.energy.damping += post::kinetic(m, s);
+      post::stop(m, s);
+      for (int q = 0; q < m.posts.size(); ++q) post::scale_inertia(s, q, 1 / post_scale[q]);
     }
     const double phase_wall = std::chrono::duration<double>(Clock::now() - phase_wall0).count();
     s.driven = -1;  // the next phase lets it go
@@ -571,6 +605,8 @@ RunResult run(const Model& m, const RunOptions& opt) {
     pj["steps"] = i;
     pj["dt_s"] = dt_min;      // [s] the phase's step (a relaxation's smallest)
     pj["dt_max_s"] = dt_max;  // [s] a relaxation's largest
+    // A relaxation's fictitious inertias at its end [-] (1: the body's own).
+    if (relax) pj["relaxation"] = relax_j;
     pj["wall_s"] = phase_wall;
     pj["max_deflection_m"] = max_defl;              // from the pre-test configuration
     pj["max_deflection_t"] = t_max_defl;            // [s] when it occurred (a frame time)

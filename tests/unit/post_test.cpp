@@ -164,7 +164,7 @@ TEST(Post, HingedPostIsACompoundPendulum) {
 
 // A hinged post with two guy cables from its head to anchors on either side.
 std::string guyed_scene(double pretension, const std::string& condition, double tilt, double damping,
-                        double duration, const Tube& tb = kBarrierA) {
+                        double duration, const Tube& tb = kBarrierA, int segments = 1) {
   char buf[256];
   std::snprintf(buf, sizeof buf, "base = [0, 0, 0]\ndirection = [%.17g, 0, 1]\nbase_condition = \"%s\"", tilt,
                 condition.c_str());
@@ -177,7 +177,15 @@ std::string guyed_scene(double pretension, const std::string& condition, double 
                 "[[cable]]\nname = \"g2\"\npoints = [\"P.head\", \"A2\"]\ndiameter = 0.016\npretension = %.17g\n"
                 "[[phase]]\nname = \"settle\"\ntype = \"equilibrium\"\nduration = %.17g\ndamping = %.17g\n",
                 pretension, pretension, duration, damping);
-  return "[solver]\ndt = 1e-4\n" + post_table("P", tb, buf) + cab;
+  std::string text = cab;
+  if (segments > 1) {  // the guys in several bars (free nodes along them)
+    const std::string seg = "segments = " + std::to_string(segments) + "\n";
+    for (const char* g : {"name = \"g1\"\n", "name = \"g2\"\n"}) {
+      const size_t at = text.find(g);
+      text.insert(at + std::string(g).size(), seg);
+    }
+  }
+  return "[solver]\ndt = 1e-4\n" + post_table("P", tb, buf) + text;
 }
 
 // Sum of the axial components of the cable pulls on the head, plus the weights the post
@@ -256,6 +264,40 @@ TEST(Post, KineticDampingStopsThePostToo) {
     const double cf = closed_form_compression(m, s, 0);
     EXPECT_NEAR(s.post.base_compression[0] / cf, 1.0, 1e-3);
     EXPECT_LT(std::abs(r.summary["energy"]["balance_error_rel"].get<double>()), own ? 1e-3 : 1e-6);
+  }
+  EXPECT_LT(steps[1], steps[0] / 2);
+}
+
+// The same post with its guys in 8 bars each: the guys' free nodes bound the relaxation's
+// step, and the post, far below that bound on its own inertia, relaxes on a fictitious one
+// (half the nodes' bound). Same compression as at the scene's step, in fewer steps.
+TEST(Post, RelaxesOnFictitiousInertiaToTheSameCompression) {
+  int64_t steps[2] = {0, 0};
+  for (const char* ratio : {"0", "0.7"}) {
+    const bool own = std::string(ratio) != "0";
+    std::string text = guyed_scene(20e3, "hinged", 0.002, 0, 5.0, kBarrierA, 8);
+    text.replace(text.find("dt = 1e-4"), 9, "dt = 1e-5");  // well below the guys' critical step
+    const Model m = model_from(text + "kinetic_damping = true\nresidual_tol = 1e-5\nstep_ratio = " + ratio + "\n");
+    RunResult r = run(m, RunOptions{});
+    ASSERT_TRUE(r.completed) << r.message;
+    const nlohmann::json& ph = r.summary["phases"][0];
+    steps[own] = ph["steps"].get<int64_t>();
+    const double cf = closed_form_compression(m, r.state, 0);
+    std::printf("[post] guys in 8 bars, step_ratio %s: settled at t = %.4f s in %lld steps of %.3g s, residual "
+                "%.3e, compression %.6g N (closed form %.6g N), balance %.3e\n",
+                ratio, ph["t_end"].get<double>(), static_cast<long long>(steps[own]), ph["dt_s"].get<double>(),
+                ph.value("residual_rel", -1.0), r.state.post.base_compression[0], cf,
+                r.summary["energy"]["balance_error_rel"].get<double>());
+    EXPECT_LT(ph["t_end"].get<double>(), 4.999);  // ended on its residual
+    EXPECT_NEAR(r.state.post.base_compression[0] / cf, 1.0, 1e-3);
+    EXPECT_LT(std::abs(r.summary["energy"]["balance_error_rel"].get<double>()), 1e-3);
+    if (own) {
+      const double g = ph["relaxation"]["post_inertia_scale"]["P"].get<double>();
+      std::printf("[post] fictitious inertia factor %.3g\n", g);
+      EXPECT_LT(g, 0.5);
+      EXPECT_EQ(r.state.post.L[0], Vec3::Zero());  // ends at rest, on its own inertia
+    }
+    EXPECT_NEAR(r.state.post.inertia_t[0], make_state(m).post.inertia_t[0], 1e-12 * r.state.post.inertia_t[0]);
   }
   EXPECT_LT(steps[1], steps[0] / 2);
 }
