@@ -85,7 +85,10 @@ void read_launch(Table& t, const ModelBuilder& b, Phase& p, const Vec3& gravity)
 
 // [-] Default relaxation step, as a fraction of the estimated critical step: the estimate
 // is a bound (Gershgorin), and the margin covers the cables that slide between two checks.
-constexpr double kRelaxStepRatio = 0.7;
+// Measured: barrier A's equilibrium takes 50,600 / 36,000 / 30,000 / 29,300 steps at 0.5 /
+// 0.7 / 0.8 / 0.9 (the same residual height to 0.5 mm); barrier B's SEL 169 s at 0.7, 155 s
+// at 0.8.
+constexpr double kRelaxStepRatio = 0.8;
 
 void read_phases(Table& root, ModelBuilder& b) {
   Table test = root.table("test");
