@@ -75,10 +75,11 @@ struct OpCounts {
 };
 
 void BM_BarrierAImpactStep(benchmark::State& st) {
-  // Into the impact: a short equilibrium (the state need not be settled to time a step),
-  // then 0.08 s of the launch, when the block is deep in the net and the cables slide.
+  // Into the impact: a short equilibrium (the state need not be settled to time a step;
+  // at the scene's dt, 30,000 steps), then 0.08 s of the launch, when the block is deep in
+  // the net and the cables slide.
   const nf::Model m = nf::load_model(NETFALL_SOURCE_DIR "/templates/scenes/barrier_a.toml",
-                                     {"phase.0.duration=0.3", "phase.0.residual_tol=0"});
+                                     {"phase.0.duration=0.3", "phase.0.residual_tol=0", "phase.0.step_ratio=0"});
   nf::RunOptions o;
   o.max_steps = 30000 + 8000;
   nf::RunResult r = nf::run(m, o);
