@@ -19,6 +19,7 @@ add_library(netfall_core
   step/mass_scaling.cpp
   studies/accuracy.cpp
   step/energy.cpp
+  procedures/relaxation.cpp
   procedures/runner.cpp
   measures/barrier.cpp
   scene/reader.cpp

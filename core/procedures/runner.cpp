@@ -16,8 +16,8 @@
 #include "components/registry.h"
 #include "components/sliding_cable.h"
 #include "netfall/version.h"
+#include "procedures/relaxation.h"
 #include "step/energy.h"
-#include "step/stable_dt.h"
 #include "step/step.h"
 
 namespace nf {
@@ -60,8 +60,6 @@ void prepare_run_folder(const std::string& dir, bool force) {
 }
 
 namespace {
-
-constexpr double kBoulderInertiaMargin = 10;  // [-] see inertia_needed in run()
 
 const char* type_name(PhaseType t) {
   return t == PhaseType::kEquilibrium ? "equilibrium" : t == PhaseType::kImpact ? "impact" : "dynamic";
@@ -309,63 +307,11 @@ RunResult run(const Model& m, const RunOptions& opt) {
       sample_energy(m, s);
       s.energy.external += s.energy.total() - e_before;
     }
-    // A relaxation steps near the critical step of its current state (sliding segments that
-    // drained in an impact are stiffer than built), checked again at every frame.
-    const bool relax = p.type == PhaseType::kEquilibrium && p.kinetic_damping && p.step_ratio > 0;
-    auto relax_dt = [&] {
-      const double crit = estimate_stable_step(m, &s).dt_critical;
-      return std::isfinite(crit) ? std::max(dt, p.step_ratio * crit) : dt;  // nothing moves: the scene's
-    };
-    set_dt(relax ? relax_dt() : dt);
-    // The posts relax on fictitious inertia too: each post's rotation is put at half the
-    // nodes' bound (never above its own inertia), their kinetic energy's change booked as
-    // damping. On their own a heavy post on soft cables turns for seconds after the net
-    // has settled (barrier B's holds: the residual largest at the posts for 2 s).
-    std::vector<double> post_scale(m.posts.size(), 1.0);  // [-] this relaxation's factors
-    if (relax && m.posts.size() > 0) {
-      const std::vector<double> w2 = node_omega2(m, nullptr, nullptr, &s);
-      std::vector<uint8_t> att(m.nodes.size(), 0);
-      for (int n : m.posts.att_node) att[n] = 1;
-      double w2n = 0;  // [1/s^2] the nodes' largest bound
-      for (int n = 0; n < m.nodes.size(); ++n)
-        if (!att[n]) w2n = std::max(w2n, w2[n]);
-      const double ke0 = post::kinetic(m, s);
-      for (int q = 0; q < m.posts.size(); ++q) {
-        const double g = 2 * post::omega2_of(m, w2, q) / w2n;
-        if (!(g > 0 && g < 1)) continue;
-        post::scale_inertia(s, q, g);
-        post_scale[q] = g;
-      }
-      s.energy.damping += ke0 - post::kinetic(m, s);
-    }
+    // A relaxation runs on its own step and fictitious inertias (procedures/relaxation.h).
+    Relaxation relaxation(m, s, p);
+    const bool relax = relaxation.active();
+    set_dt(relaxation.step());
     double dt_min = s.dt, dt_max = s.dt;  // [s] the phase's steps
-    // A boulder at rest in the net settles on fictitious inertia (State::inertia_scale): its
-    // mass and moments m_f and I_f >= m_f R^2 with m_f = 10 N k_c dt^2 / (r df)^2 (R its
-    // bounding radius, r the step_ratio, df the dashpot's factor, N twice its contacts and at
-    // least 8; 1 instead of 10 is the least that keeps its contacts stable at the step, the
-    // 4 of the bound's coupling and friction terms folded in). On its own mass a 660 kg
-    // block creeps for seconds against a net the kinetic damping keeps stopping; at the
-    // least mass it chatters against its contacts and keeps the net's kinetic energy
-    // peaking (barrier A's hold: 100k steps at 1, 78k at 10, 97k at 100).
-    auto body_contacts = [&](int b) {
-      const size_t np = static_cast<size_t>(nprim);
-      return static_cast<int>(std::count(s.contact_on.begin() + b * np, s.contact_on.begin() + (b + 1) * np, 1));
-    };
-    auto inertia_needed = [&](int b) {
-      const double df = dashpot_factor(m.contact.damping_ratio), r = p.step_ratio;
-      const double n = std::max(8, 2 * body_contacts(b));
-      const double mf = n * m.contact.stiffness * s.dt * s.dt / (r * df * r * df);  // [kg]
-      const double R = m.bodies.shape[b].bound_radius;
-      const double f = std::max(mf / m.bodies.mass[b], mf * R * R / m.bodies.inertia[b].minCoeff());
-      return std::min(1.0, kBoulderInertiaMargin * f);
-    };
-    auto body_spin = [&](int b) {
-      const Mat3 R = s.bq[b].toRotationMatrix();
-      s.bw[b] = R * (R.transpose() * s.bL[b]).cwiseQuotient(s.inertia_scale[b] * m.bodies.inertia[b]);
-    };
-    auto body_kinetic = [&](int b) {
-      return 0.5 * s.inertia_scale[b] * m.bodies.mass[b] * s.bv[b].squaredNorm() + 0.5 * s.bL[b].dot(s.bw[b]);
-    };
     const double t_end = t_start + p.duration;
     const int64_t n_steps = relax ? static_cast<int64_t>(1e12)  // ends on t_end below
                                   : static_cast<int64_t>(std::clamp(std::round(p.duration / dt), 1.0, 1e12));
@@ -435,12 +381,7 @@ RunResult run(const Model& m, const RunOptions& opt) {
             s.energy.damping += 0.5 * s.bL[b].dot(s.bw[b]);
             s.bL[b].setZero(), s.bw[b].setZero();
           }
-          // Brought to rest by the net: from here on it settles on fictitious inertia.
-          if (relax && quenched && s.inertia_scale[b] == 1 && body_contacts(b) > 0) {
-            s.energy.damping += 0.5 * s.bL[b].dot(s.bw[b]);
-            s.bL[b].setZero(), s.bw[b].setZero();
-            s.inertia_scale[b] = inertia_needed(b);
-          }
+          if (quenched) relaxation.boulder_quenched(b);
         }
       }
       if (ib >= 0) {
@@ -525,21 +466,9 @@ RunResult run(const Model& m, const RunOptions& opt) {
           }
         }
         if (relax) {
-          set_dt(relax_dt());
+          set_dt(relaxation.step());
           dt_min = std::min(dt_min, s.dt), dt_max = std::max(dt_max, s.dt);
-          // A boulder on fictitious inertia that the step or its contacts have outgrown gets
-          // more (twice what it needs), its momentum kept and the kinetic energy it loses
-          // booked as damping.
-          for (int b = 0; b < m.bodies.size(); ++b) {
-            if (!s.active[b] || s.inertia_scale[b] == 1) continue;
-            const double need = inertia_needed(b);
-            if (need <= s.inertia_scale[b]) continue;
-            const double f = std::min(1.0, 2 * need), ke0 = body_kinetic(b);
-            s.bv[b] *= s.inertia_scale[b] / f;
-            s.inertia_scale[b] = f;
-            body_spin(b);
-            s.energy.damping += ke0 - body_kinetic(b);
-          }
+          relaxation.frame();
         }
       }
       if ((s.step & 1023) == 0 && opt.progress) {
@@ -563,27 +492,7 @@ RunResult run(const Model& m, const RunOptions& opt) {
         break;
       }
     }
-    // A relaxation ends at rest: the fictitious inertia's kinetic energy is booked as
-    // damping, and the boulders and posts get their own inertia back.
-    nlohmann::json relax_j = nlohmann::json::object();
-    if (relax) {
-      nlohmann::json bj = nlohmann::json::object(), pj_ = nlohmann::json::object();
-      for (int b = 0; b < m.bodies.size(); ++b)
-        if (s.active[b]) bj[m.bodies.name[b]] = s.inertia_scale[b];
-      for (int q = 0; q < m.posts.size(); ++q) pj_[m.posts.name[q]] = post_scale[q];
-      relax_j = {{"step_ratio", p.step_ratio}, {"boulder_inertia_scale", bj}, {"post_inertia_scale", pj_}};
-    }
-    for (int b = 0; b < m.bodies.size(); ++b) {
-      if (s.inertia_scale[b] == 1) continue;
-      s.energy.damping += body_kinetic(b);
-      s.bv[b].setZero(), s.bL[b].setZero(), s.bw[b].setZero();
-      s.inertia_scale[b] = 1;
-    }
-    if (std::any_of(post_scale.begin(), post_scale.end(), [](double g) { return g != 1; })) {
-      s.energy.damping += post::kinetic(m, s);
-      post::stop(m, s);
-      for (int q = 0; q < m.posts.size(); ++q) post::scale_inertia(s, q, 1 / post_scale[q]);
-    }
+    const nlohmann::json relax_j = relaxation.end();  // at rest, on the real inertias
     const double phase_wall = std::chrono::duration<double>(Clock::now() - phase_wall0).count();
     s.driven = -1;  // the next phase lets it go
     if (opt.progress) opt.progress->phase_end(p, phase_wall);

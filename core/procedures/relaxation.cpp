@@ -1,0 +1,122 @@
+#include "procedures/relaxation.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "components/post.h"
+#include "step/stable_dt.h"
+
+namespace nf {
+
+namespace {
+
+// [-] A boulder's fictitious inertia over the least its contacts allow. At the least it
+// chatters against its contacts and keeps the net's kinetic energy peaking; on its own
+// mass a 660 kg block creeps for seconds against a net the kinetic damping keeps stopping
+// (barrier A's hold: 100k steps at 1, 78k at 10, 97k at 100).
+constexpr double kBoulderInertiaMargin = 10;
+
+}  // namespace
+
+Relaxation::Relaxation(const Model& m, State& s, const Phase& p)
+    : m_(m), s_(s), p_(p), post_scale_(m.posts.size(), 1.0) {
+  active_ = p.type == PhaseType::kEquilibrium && p.kinetic_damping && p.step_ratio > 0;
+  if (!active_ || m.posts.size() == 0) return;
+  // Each post's rotation at half the nodes' bound, never above its own inertia. On their
+  // own a heavy post on soft cables turns for seconds after the net has settled (barrier
+  // B's holds: the residual largest at the posts for 2 s).
+  const std::vector<double> w2 = node_omega2(m, nullptr, nullptr, &s);
+  std::vector<uint8_t> attached(m.nodes.size(), 0);
+  for (int n : m.posts.att_node) attached[n] = 1;
+  double w2n = 0;  // [1/s^2] the nodes' largest bound
+  for (int n = 0; n < m.nodes.size(); ++n)
+    if (!attached[n]) w2n = std::max(w2n, w2[n]);
+  const double ke0 = post::kinetic(m, s);
+  for (int q = 0; q < m.posts.size(); ++q) {
+    const double g = 2 * post::omega2_of(m, w2, q) / w2n;
+    if (!(g > 0 && g < 1)) continue;
+    post::scale_inertia(s, q, g);
+    post_scale_[q] = g;
+  }
+  s.energy.damping += ke0 - post::kinetic(m, s);
+}
+
+double Relaxation::step() const {
+  if (!active_) return m_.dt;
+  // Sliding segments that drained in an impact are stiffer than built: the state's estimate.
+  const double crit = estimate_stable_step(m_, &s_).dt_critical;
+  return std::isfinite(crit) ? std::max(m_.dt, p_.step_ratio * crit) : m_.dt;  // nothing moves
+}
+
+int Relaxation::contacts(int b) const {
+  const size_t np = m_.contact_set.segments() + m_.contact_set.lone_node.size();
+  const auto first = s_.contact_on.begin() + static_cast<std::ptrdiff_t>(b * np);
+  return static_cast<int>(std::count(first, first + static_cast<std::ptrdiff_t>(np), 1));
+}
+
+// Its mass and moments m_f and I_f >= m_f R^2 with m_f = margin N k_c dt^2 / (r df)^2 (R its
+// bounding radius, r the step_ratio, df the dashpot's factor, N twice its contacts and at
+// least 8 for the contacts it gains; the 4 of the bound's coupling and friction terms
+// folded in).
+double Relaxation::boulder_inertia_needed(int b) const {
+  const double df = dashpot_factor(m_.contact.damping_ratio), r = p_.step_ratio;
+  const double n = std::max(8, 2 * contacts(b));
+  const double mf = n * m_.contact.stiffness * s_.dt * s_.dt / (r * df * r * df);  // [kg]
+  const double R = m_.bodies.shape[b].bound_radius;
+  const double f = std::max(mf / m_.bodies.mass[b], mf * R * R / m_.bodies.inertia[b].minCoeff());
+  return std::min(1.0, kBoulderInertiaMargin * f);
+}
+
+double Relaxation::boulder_kinetic(int b) const {
+  return 0.5 * s_.inertia_scale[b] * m_.bodies.mass[b] * s_.bv[b].squaredNorm() + 0.5 * s_.bL[b].dot(s_.bw[b]);
+}
+
+void Relaxation::boulder_spin(int b) {
+  const Mat3 R = s_.bq[b].toRotationMatrix();
+  s_.bw[b] = R * (R.transpose() * s_.bL[b]).cwiseQuotient(s_.inertia_scale[b] * m_.bodies.inertia[b]);
+}
+
+void Relaxation::boulder_quenched(int b) {
+  if (!active_ || s_.inertia_scale[b] != 1 || contacts(b) == 0) return;
+  s_.energy.damping += 0.5 * s_.bL[b].dot(s_.bw[b]);
+  s_.bL[b].setZero(), s_.bw[b].setZero();
+  s_.inertia_scale[b] = boulder_inertia_needed(b);
+}
+
+void Relaxation::frame() {
+  if (!active_) return;
+  // Twice what it needs, so that it is not raised again at the next frame.
+  for (int b = 0; b < m_.bodies.size(); ++b) {
+    if (!s_.active[b] || s_.inertia_scale[b] == 1) continue;
+    const double need = boulder_inertia_needed(b);
+    if (need <= s_.inertia_scale[b]) continue;
+    const double f = std::min(1.0, 2 * need), ke0 = boulder_kinetic(b);
+    s_.bv[b] *= s_.inertia_scale[b] / f;
+    s_.inertia_scale[b] = f;
+    boulder_spin(b);
+    s_.energy.damping += ke0 - boulder_kinetic(b);
+  }
+}
+
+nlohmann::json Relaxation::end() {
+  if (!active_) return nullptr;
+  nlohmann::json boulders = nlohmann::json::object(), posts = nlohmann::json::object();
+  for (int b = 0; b < m_.bodies.size(); ++b)
+    if (s_.active[b]) boulders[m_.bodies.name[b]] = s_.inertia_scale[b];
+  for (int q = 0; q < m_.posts.size(); ++q) posts[m_.posts.name[q]] = post_scale_[q];
+  for (int b = 0; b < m_.bodies.size(); ++b) {
+    if (s_.inertia_scale[b] == 1) continue;
+    s_.energy.damping += boulder_kinetic(b);
+    s_.bv[b].setZero(), s_.bL[b].setZero(), s_.bw[b].setZero();
+    s_.inertia_scale[b] = 1;
+  }
+  if (std::any_of(post_scale_.begin(), post_scale_.end(), [](double g) { return g != 1; })) {
+    s_.energy.damping += post::kinetic(m_, s_);
+    post::stop(m_, s_);
+    for (int q = 0; q < m_.posts.size(); ++q) post::scale_inertia(s_, q, 1 / post_scale_[q]);
+    std::fill(post_scale_.begin(), post_scale_.end(), 1.0);
+  }
+  return {{"step_ratio", p_.step_ratio}, {"boulder_inertia_scale", boulders}, {"post_inertia_scale", posts}};
+}
+
+}  // namespace nf

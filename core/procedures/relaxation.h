@@ -1,0 +1,51 @@
+#pragma once
+// Relaxation: an equilibrium phase with kinetic damping. Its static answer depends neither
+// on the step nor on the inertia that lead to it, so it runs on its own terms:
+//  - its own step: Phase::step_ratio of the critical step estimated in its current state,
+//    never below the scene's dt, estimated again at every frame;
+//  - the posts on fictitious inertia, each post's rotation at half the nodes' bound;
+//  - a boulder the net has brought to rest on fictitious inertia, the least its contacts
+//    allow at the step times a margin; its weight stays m g.
+// Every kinetic energy these changes remove is booked as damping; the phase ends at rest
+// with the real inertias back. The runner owns the clock; this owns the inertias.
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "model/model.h"
+#include "model/state.h"
+
+namespace nf {
+
+class Relaxation {
+ public:
+  // Inactive (every call a no-op) unless p is an equilibrium with kinetic damping and a
+  // step_ratio. Puts the posts on their fictitious inertia.
+  Relaxation(const Model& m, State& s, const Phase& p);
+  bool active() const { return active_; }
+  // [s] The step for the current state (the scene's dt when inactive).
+  double step() const;
+  // After the boulder's own quench (its velocity zeroed this step): once it touches the
+  // net, it settles on fictitious inertia from here on.
+  void boulder_quenched(int b);
+  // At every frame, after the step was set: a boulder whose contacts or step outgrew its
+  // fictitious inertia gets more, its momentum kept.
+  void frame();
+  // The phase's end: everything at rest on its own inertia again. Returns the factors the
+  // phase used, for summary.json.
+  nlohmann::json end();
+
+ private:
+  int contacts(int b) const;              // boulder b's contact primitives in contact
+  double boulder_inertia_needed(int b) const;  // [-] factor on its own inertia
+  double boulder_kinetic(int b) const;    // [J] on its current inertia
+  void boulder_spin(int b);               // angular velocity from momentum and inertia
+
+  const Model& m_;
+  State& s_;
+  const Phase& p_;
+  bool active_ = false;
+  std::vector<double> post_scale_;  // [-] (n_post) factor on each post's inertia
+};
+
+}  // namespace nf
