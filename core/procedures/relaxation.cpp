@@ -24,7 +24,9 @@ Relaxation::Relaxation(const Model& m, State& s, const Phase& p)
   if (!active_ || m.posts.size() == 0) return;
   // Each post's rotation at half the nodes' bound, never above its own inertia. On their
   // own a heavy post on soft cables turns for seconds after the net has settled (barrier
-  // B's holds: the residual largest at the posts for 2 s).
+  // B's holds: the residual largest at the posts for 2 s). Barrier A at the nodes' bound:
+  // equilibrium 28,900 steps (30,000 at half), but the hold no longer converges in 3 s; at
+  // a quarter: 34,100.
   const std::vector<double> w2 = node_omega2(m, nullptr, nullptr, &s);
   std::vector<uint8_t> attached(m.nodes.size(), 0);
   for (int n : m.posts.att_node) attached[n] = 1;
