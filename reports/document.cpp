@@ -363,8 +363,22 @@ Document make_document(const Dossier& d) {
   }
   {
     TableBlock& t = B.table("Simulation settings", {"Setting", "Value"}, {2.0, 5.0}, "kv");
+    // Equilibria relaxed on their own step: a static state does not depend on it.
+    double lo = 0, hi = 0, ratio = 0;
+    for (const PhaseRow& p : d.phases)
+      if (p.step_ratio && p.dt_s && p.dt_max_s) {
+        lo = lo > 0 ? std::min(lo, *p.dt_s) : *p.dt_s;
+        hi = std::max(hi, *p.dt_max_s);
+        ratio = *p.step_ratio;
+      }
     t.rows.push_back({c("Time step dt"), n(fmt::sig(d.dt, 3) + " s" +
-                                           (d.dt_critical ? " (estimated critical step " + fmt::sig(*d.dt_critical, 3) + " s)" : ""))});
+                                           (d.dt_critical ? " (estimated critical step " + fmt::sig(*d.dt_critical, 3) + " s)" : "") +
+                                           (lo > 0 ? "; impact and dynamic phases" : ""))});
+    if (lo > 0)
+      t.rows.push_back({c("Equilibria (dynamic relaxation)"),
+                        c("On their own step, " + fmt::sig(lo, 3) + "–" + fmt::sig(hi, 3) + " s (" + fmt::sig(ratio, 2) +
+                          " of the critical step estimated in their state), with fictitious inertia for the posts and a "
+                          "block at rest in the net; the static state they reach does not depend on either")});
     t.rows.push_back({c("Output rates"), n("frames " + fmt::sig(d.frame_rate, 3) + " Hz, sensors " + fmt::sig(d.force_rate, 3) + " Hz")});
     std::string eff;
     for (size_t i = 0; i < d.effects.size(); ++i) eff += (i ? ", " : "") + d.effects[i];

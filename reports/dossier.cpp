@@ -184,6 +184,9 @@ Dossier build_dossier(const std::string& run_dir, const ReportOptions& o) {
     row.residual_height_m = jnum(p, "residual_height_m");
     row.residual_ratio = jnum(p, "residual_height_ratio");
     row.boulder_stopped = jbool(p, "boulder_stopped");
+    row.dt_s = jnum(p, "dt_s");
+    row.dt_max_s = jnum(p, "dt_max_s");
+    if (p.contains("relaxation") && p["relaxation"].is_object()) row.step_ratio = jnum(p["relaxation"], "step_ratio");
     d.phases.push_back(row);
   }
   const std::vector<PhaseRecord> table = r.phases();

@@ -141,6 +141,8 @@ struct PhaseRow {
   Opt balance_error_rel;
   Opt max_deflection_m, residual_height_m, residual_ratio;
   std::optional<bool> boulder_stopped;
+  Opt dt_s, dt_max_s;          // [s] the phase's step (a relaxation's smallest, largest)
+  Opt step_ratio;              // [-] a relaxation's share of the critical step
 };
 
 // Time histories from the frames (one value per frame) and the sensors.

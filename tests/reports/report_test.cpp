@@ -443,6 +443,21 @@ TEST(Reports, HtmlIsSelfContainedAndItsImagesDecode) {
   EXPECT_EQ(f.files(), (std::vector<std::string>{"dossier.html", "dossier.pdf", "run.h5", "summary.json"}));
 }
 
+// The settings table says when the equilibria ran on their own step (cable_net_launch:
+// kinetic damping, so a relaxation) and says nothing of it when they did not (the mini
+// barrier's equilibria are viscous: the scene's dt throughout).
+TEST(Reports, SimulationSettingsSayHowTheEquilibriaWereRelaxed) {
+  Folder f(runs().net);
+  const std::string relaxed = slurp(nf::write_reports(f.path().string(), {}).html);
+  EXPECT_NE(relaxed.find("Equilibria (dynamic relaxation)"), std::string::npos);
+  EXPECT_NE(relaxed.find("of the critical step estimated in their state"), std::string::npos);
+  EXPECT_NE(relaxed.find("; impact and dynamic phases"), std::string::npos);
+  Folder g(runs().mini);
+  const std::string viscous = slurp(nf::write_reports(g.path().string(), {}).html);
+  EXPECT_EQ(viscous.find("Equilibria (dynamic relaxation)"), std::string::npos);
+  EXPECT_EQ(viscous.find("; impact and dynamic phases"), std::string::npos);
+}
+
 TEST(Reports, ChromiumRendersTheHtml) {
   if (!have("chromium")) GTEST_SKIP() << "chromium not installed";
   Folder f(runs().mini);
