@@ -149,7 +149,7 @@ void boulder_stage(const Model& m, State& s) {
     const Vec3 c = s.bx[bi];
     const Mat3 R = s.bq[bi].toRotationMatrix();
     const double rb = sh.bound_radius;
-    const double M = s.inertia_scale[bi] * m.bodies.mass[bi];  // [kg] inertial
+    const double M = inertial_mass(m, s, bi);  // [kg]
     Vec3 fb = Vec3::Zero(), tb = Vec3::Zero();
     Vec3* u = s.contact_u.data() + static_cast<size_t>(bi) * nprim;
     uint8_t* on = s.contact_on.data() + static_cast<size_t>(bi) * nprim;
@@ -254,8 +254,7 @@ void ground_stage(const Model& m, State& s) {
         continue;
       }
       const Vec3 vp = s.bv[bi] + s.bw[bi].cross(arm);
-      const Vec3 F = penalty(g.law, friction, -h, g.normal, vp, s.inertia_scale[bi] * m.bodies.mass[bi], u[slot], dt, s,
-                             elastic);
+      const Vec3 F = penalty(g.law, friction, -h, g.normal, vp, inertial_mass(m, s, bi), u[slot], dt, s, elastic);
       s.bf[bi] += F;
       s.bt[bi] += arm.cross(F);
     }

@@ -110,4 +110,16 @@ struct State {
 // Allocates and fills a State with the Model's initial conditions.
 State make_state(const Model& m);
 
+// Body b's inertia as it moves now (State::inertia_scale: its own but in a relaxation).
+inline double inertial_mass(const Model& m, const State& s, int b) { return s.inertia_scale[b] * m.bodies.mass[b]; }
+// [rad/s] Its angular velocity from its angular momentum and orientation.
+inline Vec3 angular_velocity(const Model& m, const State& s, int b) {
+  const Mat3 R = s.bq[b].toRotationMatrix();
+  return R * (R.transpose() * s.bL[b]).cwiseQuotient(s.inertia_scale[b] * m.bodies.inertia[b]);
+}
+// [J] Its kinetic energy, translation and rotation.
+inline double body_kinetic(const Model& m, const State& s, int b) {
+  return 0.5 * s.inertia_scale[b] * m.bodies.mass[b] * s.bv[b].squaredNorm() + 0.5 * s.bL[b].dot(s.bw[b]);
+}
+
 }  // namespace nf

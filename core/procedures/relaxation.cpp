@@ -46,7 +46,7 @@ Relaxation::Relaxation(const Model& m, State& s, const Phase& p)
 double Relaxation::step() const {
   if (!active_) return m_.dt;
   // Sliding segments that drained in an impact are stiffer than built: the state's estimate.
-  const double crit = estimate_stable_step(m_, &s_).dt_critical;
+  const double crit = critical_step(m_, s_);
   return std::isfinite(crit) ? std::max(m_.dt, p_.step_ratio * crit) : m_.dt;  // nothing moves
 }
 
@@ -69,15 +69,6 @@ double Relaxation::boulder_inertia_needed(int b) const {
   return std::min(1.0, kBoulderInertiaMargin * f);
 }
 
-double Relaxation::boulder_kinetic(int b) const {
-  return 0.5 * s_.inertia_scale[b] * m_.bodies.mass[b] * s_.bv[b].squaredNorm() + 0.5 * s_.bL[b].dot(s_.bw[b]);
-}
-
-void Relaxation::boulder_spin(int b) {
-  const Mat3 R = s_.bq[b].toRotationMatrix();
-  s_.bw[b] = R * (R.transpose() * s_.bL[b]).cwiseQuotient(s_.inertia_scale[b] * m_.bodies.inertia[b]);
-}
-
 void Relaxation::boulder_quenched(int b) {
   if (!active_ || s_.inertia_scale[b] != 1 || contacts(b) == 0) return;
   s_.energy.damping += 0.5 * s_.bL[b].dot(s_.bw[b]);
@@ -92,11 +83,11 @@ void Relaxation::frame() {
     if (!s_.active[b] || s_.inertia_scale[b] == 1) continue;
     const double need = boulder_inertia_needed(b);
     if (need <= s_.inertia_scale[b]) continue;
-    const double f = std::min(1.0, 2 * need), ke0 = boulder_kinetic(b);
+    const double f = std::min(1.0, 2 * need), ke0 = body_kinetic(m_, s_, b);
     s_.bv[b] *= s_.inertia_scale[b] / f;
     s_.inertia_scale[b] = f;
-    boulder_spin(b);
-    s_.energy.damping += ke0 - boulder_kinetic(b);
+    s_.bw[b] = angular_velocity(m_, s_, b);
+    s_.energy.damping += ke0 - body_kinetic(m_, s_, b);
   }
 }
 
@@ -108,7 +99,7 @@ nlohmann::json Relaxation::end() {
   for (int q = 0; q < m_.posts.size(); ++q) posts[m_.posts.name[q]] = post_scale_[q];
   for (int b = 0; b < m_.bodies.size(); ++b) {
     if (s_.inertia_scale[b] == 1) continue;
-    s_.energy.damping += boulder_kinetic(b);
+    s_.energy.damping += body_kinetic(m_, s_, b);
     s_.bv[b].setZero(), s_.bL[b].setZero(), s_.bw[b].setZero();
     s_.inertia_scale[b] = 1;
   }

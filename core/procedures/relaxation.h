@@ -38,8 +38,6 @@ class Relaxation {
  private:
   int contacts(int b) const;              // boulder b's contact primitives in contact
   double boulder_inertia_needed(int b) const;  // [-] factor on its own inertia
-  double boulder_kinetic(int b) const;    // [J] on its current inertia
-  void boulder_spin(int b);               // angular velocity from momentum and inertia
 
   const Model& m_;
   State& s_;

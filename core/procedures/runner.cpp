@@ -452,7 +452,7 @@ RunResult run(const Model& m, const RunOptions& opt) {
           // Nor is a boulder still sinking into the net.
           for (int b = 0; b < m.bodies.size(); ++b)
             if (s.active[b]) {
-              const double r = (s.bf[b] + s.damping * s.inertia_scale[b] * m.bodies.mass[b] * s.bv[b]).norm();
+              const double r = (s.bf[b] + s.damping * inertial_mass(m, s, b) * s.bv[b]).norm();
               if (r > fmax) fmax = r, at_body = b, at_node = at_post = -1;
             }
           residual = fmax / wscale;

@@ -12,7 +12,7 @@ void sample_energy(const Model& m, State& s) {
   }
   for (int b = 0; b < m.bodies.size(); ++b) {
     if (!s.active[b]) continue;
-    kin += 0.5 * s.inertia_scale[b] * m.bodies.mass[b] * s.bv[b].squaredNorm() + 0.5 * s.bL[b].dot(s.bw[b]);
+    kin += body_kinetic(m, s, b);
     grav -= m.bodies.mass[b] * m.gravity.dot(s.bx[b]);
   }
   s.energy.kinetic = kin;

@@ -23,6 +23,9 @@ struct StableStep {
 // in a state: the sliding segments' current lengths, boulder contact only while a boulder
 // is in the scene.
 StableStep estimate_stable_step(const Model& m, const State* s = nullptr);
+// The same critical step [s] in a state, without naming the element that sets it: what a
+// relaxation checks at every frame.
+double critical_step(const Model& m, const State& s);
 
 // 1 / mass [1/kg] of every node, 0 for a massless node or one an anchor holds for good:
 // the weights of the Gershgorin bound.

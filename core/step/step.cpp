@@ -39,10 +39,7 @@ inline void run_kernels(const Model& m, State& s, bool profile,
 }
 
 inline void body_omega(const Model& m, State& s) {
-  for (int b = 0; b < m.bodies.size(); ++b) {
-    const Mat3 R = s.bq[b].toRotationMatrix();
-    s.bw[b] = R * (R.transpose() * s.bL[b]).cwiseQuotient(s.inertia_scale[b] * m.bodies.inertia[b]);
-  }
+  for (int b = 0; b < m.bodies.size(); ++b) s.bw[b] = angular_velocity(m, s, b);
 }
 
 // v += h a (nodes and bodies).
@@ -59,7 +56,7 @@ inline void kick(const Model& m, State& s, double h) {
         s.energy.external -= h * s.bf[b].dot(s.bv[b]);
         continue;
       }
-      s.bv[b] += (h / (s.inertia_scale[b] * m.bodies.mass[b])) * s.bf[b];
+      s.bv[b] += (h / inertial_mass(m, s, b)) * s.bf[b];
       s.bL[b] += h * s.bt[b];
     }
     body_omega(m, s);
@@ -117,7 +114,7 @@ void compute_forces(const Model& m, State& s, bool profile) {
         p += c * s.v[i].squaredNorm();
       }
       for (int b = 0; b < m.bodies.size(); ++b) {
-        const double mb = s.inertia_scale[b] * m.bodies.mass[b];
+        const double mb = inertial_mass(m, s, b);
         s.bf[b] -= a * mb * s.bv[b];
         s.bt[b] -= a * s.bL[b];
         p += a * (mb * s.bv[b].squaredNorm() + s.bL[b].dot(s.bw[b]));
