@@ -81,14 +81,22 @@ void read_launch(Table& t, const ModelBuilder& b, Phase& p, const Vec3& gravity)
   p.launch_velocity = dir * speed;
 }
 
-}  // namespace
-
 // [-] Default relaxation step, as a fraction of the estimated critical step: the estimate
 // is a bound (Gershgorin), and the margin covers the cables that slide between two checks.
 // Measured: barrier A's equilibrium takes 50,600 / 36,000 / 30,000 / 29,300 steps at 0.5 /
 // 0.7 / 0.8 / 0.9 (the same residual height to 0.5 mm); barrier B's SEL 169 s at 0.7, 155 s
 // at 0.8.
 constexpr double kRelaxStepRatio = 0.8;
+
+// An equilibrium's step_ratio (t: a [[phase]] or the [test] preset).
+double read_step_ratio(Table& t, bool kinetic_damping) {
+  const double r = t.number("step_ratio", kinetic_damping ? kRelaxStepRatio : 0, Range::closed(0, 0.9));  // [-]
+  if (r > 0 && !kinetic_damping)
+    t.error("step_ratio", "a relaxation step needs kinetic_damping = true (viscous damping is dynamics)");
+  return r;
+}
+
+}  // namespace
 
 void read_phases(Table& root, ModelBuilder& b) {
   Table test = root.table("test");
@@ -114,9 +122,7 @@ void read_phases(Table& root, ModelBuilder& b) {
       p.damping = t.number("damping", 0, Range::non_negative());          // [1/s]
       p.residual_tol = t.number("residual_tol", 0, Range::closed(0, 1));  // [-]
       p.kinetic_damping = t.boolean("kinetic_damping", false);
-      p.step_ratio = t.number("step_ratio", p.kinetic_damping ? kRelaxStepRatio : 0, Range::closed(0, 0.9));  // [-]
-      if (p.step_ratio > 0 && !p.kinetic_damping)
-        t.error("step_ratio", "a relaxation step needs kinetic_damping = true (viscous damping is dynamics)");
+      p.step_ratio = read_step_ratio(t, p.kinetic_damping);
     }
     if (p.type == PhaseType::kImpact) read_launch(t, b, p, b.m.gravity);
     t.finish();
@@ -133,9 +139,7 @@ void read_phases(Table& root, ModelBuilder& b) {
     eq.damping = test.number("damping", 2.0, Range::non_negative());               // [1/s]
     eq.residual_tol = test.number("residual_tol", 1e-3, Range::closed(0, 1));      // [-]
     eq.kinetic_damping = test.boolean("kinetic_damping", true);
-    eq.step_ratio = test.number("step_ratio", eq.kinetic_damping ? kRelaxStepRatio : 0, Range::closed(0, 0.9));  // [-]
-    if (eq.step_ratio > 0 && !eq.kinetic_damping)
-      test.error("step_ratio", "a relaxation step needs kinetic_damping = true (viscous damping is dynamics)");
+    eq.step_ratio = read_step_ratio(test, eq.kinetic_damping);
     const double t_eq = test.number("equilibrium_time", 2.0, Range::open_closed(0, 1e4));  // [s]
     const double t_imp = test.number("impact_time", 0.4, Range::open_closed(0, 1e4));      // [s]
     const double t_hold = test.number("hold_time", 3.0, Range::open_closed(0, 1e4));       // [s]
