@@ -5,13 +5,31 @@
 
 namespace nf::test {
 
-// Points "a" and "b" at the given positions (TOML arrays, m), both anchored, and a cable
-// "c" from a to b of `segments` bars and `diameter` [m]; extra lines go into its table.
+// Points `pa` and `pb` at the given positions (TOML arrays, m), both anchored, and a cable
+// `name` from pa to pb of `segments` bars and `diameter` [m]; extra lines go into its table.
+inline std::string anchored_cable_named(const std::string& name, const std::string& pa, const std::string& pb,
+                                        const std::string& a, const std::string& b, int segments, double diameter,
+                                        const std::string& cable_extra = "") {
+  return "[[point]]\nname = \"" + pa + "\"\nposition = " + a + "\n[[point]]\nname = \"" + pb + "\"\nposition = " +
+         b + "\n[[anchor]]\npoint = \"" + pa + "\"\n[[anchor]]\npoint = \"" + pb + "\"\n[[cable]]\nname = \"" + name +
+         "\"\npoints = [\"" + pa + "\", \"" + pb + "\"]\nsegments = " + std::to_string(segments) +
+         "\ndiameter = " + std::to_string(diameter) + "\n" + cable_extra;
+}
+
+// The same with points "a" and "b" and cable "c".
 inline std::string anchored_cable(const std::string& a, const std::string& b, int segments, double diameter,
                                   const std::string& cable_extra = "") {
-  return "[[point]]\nname = \"a\"\nposition = " + a + "\n[[point]]\nname = \"b\"\nposition = " + b +
-         "\n[[anchor]]\npoint = \"a\"\n[[anchor]]\npoint = \"b\"\n[[cable]]\nname = \"c\"\npoints = [\"a\", \"b\"]\n"
-         "segments = " + std::to_string(segments) + "\ndiameter = " + std::to_string(diameter) + "\n" + cable_extra;
+  return anchored_cable_named("c", "a", "b", a, b, segments, diameter, cable_extra);
+}
+
+// An impact phase `name` launching `boulder` at `speed` [m/s] along `direction` onto
+// `target` (TOML arrays) for `duration` [s]; extra lines go into its table.
+inline std::string impact_phase(const std::string& name, const std::string& boulder, const std::string& target,
+                                const std::string& direction, double speed, double duration,
+                                const std::string& extra = "") {
+  return "[[phase]]\nname = \"" + name + "\"\ntype = \"impact\"\nduration = " + std::to_string(duration) +
+         "\nboulder = \"" + boulder + "\"\ntarget = " + target + "\ndirection = " + direction +
+         "\nspeed = " + std::to_string(speed) + "\n" + extra;
 }
 
 // A sphere boulder "name" of `radius` [m] and `mass` [kg], parked at `position` (a TOML

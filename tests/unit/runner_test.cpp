@@ -24,15 +24,8 @@ TEST(Runner, BlockThroughTheNetIsTakenOutOfTheHold) {
 dt = 1e-4
 gravity = [0.0, -9.81, 0.0]
 )" + test::anchored_cable("[0.0, 0.0, 0.0]", "[2.0, 0.0, 0.0]", 4, 0.012) +
-                        test::sphere_boulder("block", 0.2, 100.0, "[1.0, 20.0, 3.0]") + R"(
-[[phase]]
-name = "impact"
-type = "impact"
-duration = 0.05
-boulder = "block"
-target = [1.0, 0.0, 3.0]
-direction = [0.0, -1.0, 0.0]
-speed = 20.0
+                        test::sphere_boulder("block", 0.2, 100.0, "[1.0, 20.0, 3.0]") +
+                        test::impact_phase("impact", "block", "[1.0, 0.0, 3.0]", "[0.0, -1.0, 0.0]", 20.0, 0.05) + R"(
 [[phase]]
 name = "hold"
 type = "equilibrium"
@@ -72,17 +65,8 @@ damping_ratio = 0.3
 [[sensor]]
 name = "pull"
 boulder = "block"
-[[phase]]
-name = "pull"
-type = "impact"
-duration = 4.0
-boulder = "block"
-target = [0.0, 0.0, 0.0]
-direction = [0.0, 0.0, -1.0]
-speed = 0.05
-gap = 0.001
-driven = true
-)");
+)" + test::impact_phase("pull", "block", "[0.0, 0.0, 0.0]", "[0.0, 0.0, -1.0]", 0.05, 4.0,
+                                          "gap = 0.001\ndriven = true\n"));
   const RunResult r = run(m, RunOptions{});
   ASSERT_TRUE(r.completed) << r.message;
   EXPECT_EQ(r.state.bv[0], Vec3(0, 0, -0.05));  // bit for bit
@@ -125,24 +109,14 @@ gravity = [0.0, -9.81, 0.0]
 [contact]
 friction = 0.0
 )";
-    for (const char* side : {"n", "p"}) {
-      const std::string z = std::string(side) == "n" ? "-0.1" : "0.1", c = std::string("c") + side;
-      t += "[[point]]\nname = \"" + c + ".a\"\nposition = [-1.0, 0.0, " + z + "]\n[[point]]\nname = \"" + c +
-           ".b\"\nposition = [1.0, 0.0, " + z + "]\n[[anchor]]\npoint = \"" + c + ".a\"\n[[anchor]]\npoint = \"" +
-           c + ".b\"\n[[cable]]\nname = \"" + c + "\"\npoints = [\"" + c + ".a\", \"" + c +
-           ".b\"]\nsegments = 8\ndiameter = 0.012\n";
+    for (const char* z : {"-0.1", "0.1"}) {
+      const std::string c = std::string("c") + (z[0] == '-' ? "n" : "p");
+      t += test::anchored_cable_named(c, c + ".a", c + ".b", std::string("[-1.0, 0.0, ") + z + "]",
+                                      std::string("[1.0, 0.0, ") + z + "]", 8, 0.012);
     }
     t += test::sphere_boulder("block", 0.2, 100.0, "[0.0, 5.0, 0.0]");
+    t += test::impact_phase("drop", "block", "[0.0, 0.0, 0.0]", "[0.0, -1.0, 0.0]", 0.2, 0.05, "gap = 0.01\n");
     t += R"(
-[[phase]]
-name = "drop"
-type = "impact"
-duration = 0.05
-boulder = "block"
-target = [0.0, 0.0, 0.0]
-direction = [0.0, -1.0, 0.0]
-speed = 0.2
-gap = 0.01
 [[phase]]
 name = "hold"
 type = "equilibrium"
