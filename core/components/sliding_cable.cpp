@@ -3,17 +3,17 @@
 // total unstretched length is conserved to round-off. Tension T = EA (L - l) / l (tension
 // only). At a slipping point the capstan law holds with equality, T_high = e^{mu theta}
 // T_low, theta being the angle between the two segments' directions; a sticking point
-// keeps sigma_k = 0 while T_high <= e^{mu theta} T_low. Each residual involves only the
-// two segments at its point, so the Jacobian is tridiagonal (Thomas, O(n)); derivatives
-// dT/dl = -EA L / l^2 in closed form. The active set starts from the points that violate
-// the law, and is corrected until the slip directions agree with the solution. A segment
-// may not shorten below rest_min (a node reaching the next point): the point that drains
-// it is then held. The cable's material is massless; its weight is lumped on the route's
-// nodes. The forces are the gradient of the elastic energy at the redistributed lengths,
-// so frictionless sliding is conservative; friction work is the material crossing each
-// point times the jump of -dE/dl there. A redistribution that would raise the elastic
-// energy at fixed positions (an overshoot of the Newton iteration where segments go
-// slack) is scaled back towards sticking (the energy safeguard in solve()).
+// keeps sigma_k = 0 while T_high <= e^{mu theta} T_low. Sticking points split the cable
+// into runs of slipping points whose material is fixed; along a run every tension is a
+// known multiple of the first, so each run is one scalar equation (material conserved) in
+// one tension, solved by Newton (solve_run below). The active set starts from the previous
+// step's slipping points and is corrected until the slip directions agree with the flows
+// and no sticking point violates the law. A segment may not shorten below rest_min (a node
+// reaching the next point): the run passes through it at that length. The cable's material
+// is massless; its weight is lumped on the route's nodes. The forces are the gradient of
+// the elastic energy at the redistributed lengths, so frictionless sliding is
+// conservative. A redistribution that would raise the elastic energy at fixed positions
+// is scaled back towards sticking (the energy safeguard in solve()).
 #include "components/sliding_cable.h"
 
 #include <algorithm>
@@ -156,7 +156,7 @@ void init_state(const Model& m, State& s) {
   st.tension.assign(n, 0.0);
   st.slip.assign(n, 0);
   st.slipped.assign(n, 0.0);
-  for (auto* v : {&st.len, &st.dT, &st.ex, &st.sigma, &st.res, &st.lo, &st.di, &st.up, &st.work}) v->assign(n, 0.0);
+  for (auto* v : {&st.len, &st.ex, &st.sigma, &st.coef, &st.lnew, &st.work}) v->assign(n, 0.0);
   st.dir.assign(n, Vec3::Zero());
   st.flips.assign(n, 0);
 }
@@ -198,135 +198,119 @@ double solve(const Model& m, State& s, int c) {
     return st.rest[k] + sig[k] - (k + 1 < e ? sig[k + 1] : 0.0);
   };
   auto tension = [&](int k, double l) { return len[k] > l ? ea * (len[k] - l) / l : 0.0; };
-  // Largest capstan residual over the slipping points at the current sigma [N].
-  auto residual_max = [&]() {
-    double r = 0;
-    for (int k = f + 1; k < e; ++k) {
-      if (slip[k] != 1 && slip[k] != -1) continue;
-      const double tl = tension(k - 1, rest_of(k - 1)), th = tension(k, rest_of(k));
-      r = std::max(r, std::abs(slip[k] == 1 ? th - ex[k] * tl : tl - ex[k] * th));
-    }
-    return r;
-  };
+  auto free_pt = [&](int k) { return slip[k] == 1 || slip[k] == -1; };
 
-  // Active set: a point slips when the law is violated; 2 marks a point held at a bound.
   double tmax = 0;
   for (int k = f; k < e; ++k) tmax = std::max(tmax, tension(k, st.rest[k]));
   // [N] relative to the peak tension, floored at the round-off of EA (L - l) / l.
   const double tol = sc.tolerance * tmax + 100 * std::numeric_limits<double>::epsilon() * ea;
-  // Warm start from the previous step's slipping points (held ones start free again).
+
+  // One run: segments a..b around the slipping points a+1..b, between sticking points (or
+  // the cable's ends), so the run's material S is fixed. Along it the capstan equalities
+  // give every tension from the first's, T_j = c_j T (c_j the product of the points'
+  // factors e^(+-mu theta)), and each length from its tension, l_j = EA L_j / (EA + T_j),
+  // never below rest_min (a segment at its minimum is passed through: its two points act
+  // as one). The one unknown T solves g(T) = sum_j l_j(T) - S = 0; g is convex and
+  // decreasing, so Newton converges monotonically once left of the root (one step from a
+  // warm start on the right lands there). No slipping run is coupled to another: no
+  // linear system, no serial chain of divisions.
+  double* coef = st.coef.data();  // c_j [-]
+  double* lnew = st.lnew.data();  // l_j [m]
+  auto solve_run = [&](int a, int b) {
+    double S = 0, g0 = -0.0, c = 1;
+    for (int j = a; j <= b; ++j) {
+      if (j > a) c = slip[j] == 1 ? c * ex[j] : c / ex[j];
+      coef[j] = c;
+      S += st.rest[j];
+      g0 += std::max(sc.rest_min[j], len[j]);
+    }
+    g0 -= S;
+    int its = 0;
+    if (g0 <= 0) {
+      // Slack at zero tension: every segment at least its length; the excess stays where it
+      // was (the least material moved).
+      double room = 0;
+      for (int j = a; j <= b; ++j) room += std::max(0.0, st.rest[j] - std::max(sc.rest_min[j], len[j]));
+      const double share = room > 0 ? -g0 / room : 0.0;
+      for (int j = a; j <= b; ++j) {
+        const double mj = std::max(sc.rest_min[j], len[j]);
+        lnew[j] = mj + share * std::max(0.0, st.rest[j] - mj);
+      }
+    } else {
+      double T = std::max(0.0, st.tension[a]);  // warm start: last step's tension [N]
+      for (; its < 60; ++its) {
+        double g = -S, dg = 0;
+        for (int j = a; j <= b; ++j) {
+          const double q = ea + coef[j] * T;
+          const double l = ea * len[j] / q;
+          const bool above = l > sc.rest_min[j];
+          lnew[j] = above ? l : sc.rest_min[j];
+          g += lnew[j];
+          dg -= above ? l * coef[j] / q : 0.0;  // dl_j/dT
+        }
+        // The remainder lands on the last segment: its tension error is its stiffness
+        // times g.
+        const double kb = lnew[b] > 0 ? ea * len[b] / (lnew[b] * lnew[b]) : 0.0;
+        if (std::abs(g) * kb <= tol || !(dg < 0)) break;
+        double Tn = T - g / dg;
+        if (!(Tn > 0)) Tn = 0;
+        if (std::abs(Tn - T) <= 1e-15 * T) break;  // stagnated at round-off
+        T = Tn;
+      }
+    }
+    double cum = 0;  // material moved through point j+1 [m]
+    for (int j = a; j < b; ++j) {
+      cum += st.rest[j] - lnew[j];
+      sig[j + 1] = cum;
+    }
+    return its;
+  };
+  auto solve_runs = [&] {
+    int its = 0;
+    for (int k = f + 1; k < e;) {
+      if (!free_pt(k)) {
+        sig[k++] = 0;
+        continue;
+      }
+      int k1 = k;
+      while (k1 + 1 < e && free_pt(k1 + 1)) ++k1;
+      its += solve_run(k - 1, k1);
+      k = k1 + 1;
+    }
+    return its;
+  };
+
+  // Active set, warm-started from the previous step's slipping points: solve the runs, let
+  // the points whose flow disagrees with their slip direction stick, then let the sticking
+  // points that violate the law slip, until nothing changes.
   for (int k = f + 1; k < e; ++k) {
-    if (slip[k] == 2 || sc.mu[k] < 0) slip[k] = 0;
+    if (sc.mu[k] < 0) slip[k] = 0;
     st.flips[k] = 0;
   }
   int iters = 0;
-  bool dirty = false;  // the active set changed since the last solve
-  for (int k = f + 1; k < e && !dirty; ++k) dirty = slip[k] != 0;
-  for (int pass = 0; pass < 16; ++pass) {
-    for (int k = f + 1; k < e; ++k) {
-      if (sc.mu[k] < 0 || slip[k] != 0 || st.flips[k] >= kMaxFlips) continue;
-      const double tl = tension(k - 1, rest_of(k - 1)), th = tension(k, rest_of(k));
-      if (th > ex[k] * tl + tol) slip[k] = 1, dirty = true;
-      else if (tl > ex[k] * th + tol) slip[k] = -1, dirty = true;
-    }
-    if (!dirty) break;
-    dirty = false;
-    // Newton on the slipping points' residuals.
-    for (int it = 0; it < 40; ++it) {
-      double rmax = 0;
-      for (int k = f; k < e; ++k) {
-        const double l = rest_of(k), inv = 1 / l;  // one division per segment
-        const bool taut = len[k] > l;
-        st.work[k] = taut ? ea * (len[k] - l) * inv : 0.0;  // T_k
-        // dT_k/dl_k; a slack segment keeps a tiny stiffness so the Jacobian stays regular
-        // when two points drain one segment into slack neighbours (semi-smooth Newton).
-        st.dT[k] = -ea * std::max(len[k], l) * inv * inv * (taut ? 1.0 : 1e-6);
-      }
-      const double* T = st.work.data();
-      const double* D = st.dT.data();
-      for (int k = f + 1; k < e; ++k) {
-        double r = 0, lo = 0, di = 1, up = 0;
-        if (slip[k] == 1) {  // r = T_k - e T_{k-1}
-          r = T[k] - ex[k] * T[k - 1];
-          di = D[k] + ex[k] * D[k - 1];
-          up = -D[k];
-          lo = -ex[k] * D[k - 1];
-        } else if (slip[k] == -1) {  // r = T_{k-1} - e T_k
-          r = T[k - 1] - ex[k] * T[k];
-          di = -D[k - 1] - ex[k] * D[k];
-          up = ex[k] * D[k];
-          lo = D[k - 1];
-        }
-        if (slip[k] == 1 || slip[k] == -1) {
-          // Neighbours that are not slipping keep sigma fixed: no coupling to them.
-          if (k - 1 <= f || !(slip[k - 1] == 1 || slip[k - 1] == -1)) lo = 0;
-          if (k + 1 >= e || !(slip[k + 1] == 1 || slip[k + 1] == -1)) up = 0;
-        }
-        st.res[k] = -r;
-        st.lo[k] = lo;
-        st.di[k] = di;
-        st.up[k] = up;
-        rmax = std::max(rmax, std::abs(r));
-      }
-      if (rmax <= tol) break;
-      ++iters;
-      // Thomas algorithm over points f+1 .. e-1 (the solution overwrites res). A sticking
-      // point's row is the identity with a zero right-hand side and no coupling, so the
-      // system falls apart into the runs of slipping points: only their rows are worked
-      // (the divisions form a serial chain, the solve's cost).
-      // One division per row: the pivots' inverses (in work, free once T is assembled).
-      double* inv_di = st.work.data();
-      for (int k = f + 1; k < e; ++k) {
-        if (slip[k] != 1 && slip[k] != -1) continue;  // sticking: no row to work
-        if (st.lo[k] != 0) {  // coupled to the previous row: eliminate it
-          const double w = st.lo[k] * inv_di[k - 1];
-          st.di[k] -= w * st.up[k - 1];
-          st.res[k] -= w * st.res[k - 1];
-        }
-        inv_di[k] = 1 / st.di[k];
-      }
-      for (int k = e - 1; k > f; --k) {
-        if (slip[k] != 1 && slip[k] != -1) continue;  // sticking: its solution is its zero
-        st.res[k] = (st.res[k] - (k + 1 < e ? st.up[k] * st.res[k + 1] : 0.0)) * inv_di[k];
-      }
-      bool finite = true;
-      for (int k = f + 1; k < e; ++k) finite = finite && std::isfinite(st.res[k]);
-      if (!finite) break;  // degenerate geometry: keep the last iterate
-      // Longest step keeping every segment above its minimum; the draining point is held.
-      double alpha = 1;
-      int limit = -1;
-      for (int k = f; k < e; ++k) {
-        const double dl = (k > f ? st.res[k] : 0.0) - (k + 1 < e ? st.res[k + 1] : 0.0);
-        const double room = rest_of(k) - sc.rest_min[k];
-        if (dl < 0 && room + alpha * dl < 0) {
-          alpha = std::max(0.0, room / -dl);
-          limit = k;
-        }
-      }
-      for (int k = f + 1; k < e; ++k) sig[k] += alpha * st.res[k];
-      // Backtracking: the residual is only piecewise smooth (segments going slack), so a
-      // full Newton step can cycle; halve it until the largest residual falls.
-      double rnew = residual_max();
-      for (int bt = 0; bt < 12 && rnew > rmax; ++bt) {
-        alpha *= 0.5;
-        for (int k = f + 1; k < e; ++k) sig[k] -= alpha * st.res[k];
-        rnew = residual_max();
-      }
-      if (limit >= 0) {
-        // Hold whichever neighbouring point pours material out of the short segment.
-        if (limit > f && slip[limit] == -1) slip[limit] = 2;
-        if (limit + 1 < e && slip[limit + 1] == 1) slip[limit + 1] = 2;
-      }
-    }
-    // Slip directions must agree with the solution; a wrong one sticks and we solve again.
+  bool settled = false;
+  for (int pass = 0; pass < 32 && !settled; ++pass) {
+    iters += solve_runs();
+    bool changed = false;
     for (int k = f + 1; k < e; ++k)
       if ((slip[k] == 1 && sig[k] < 0) || (slip[k] == -1 && sig[k] > 0)) {
         slip[k] = 0;
-        sig[k] = 0;
         ++st.flips[k];
-        dirty = true;
+        changed = true;
       }
+    if (changed) continue;
+    for (int k = f; k < e; ++k) st.work[k] = tension(k, rest_of(k));
+    const double* T = st.work.data();
+    for (int k = f + 1; k < e; ++k) {
+      if (sc.mu[k] < 0 || slip[k] != 0 || st.flips[k] >= kMaxFlips) continue;
+      if (T[k] > ex[k] * T[k - 1] + tol) slip[k] = 1, changed = true;
+      else if (T[k - 1] > ex[k] * T[k] + tol) slip[k] = -1, changed = true;
+    }
+    settled = !changed;
   }
+  if (!settled) iters += solve_runs();  // the last active set's flows
+  bool frozen = false;  // a point the anti-cycling rule keeps stuck
+  for (int k = f + 1; k < e; ++k) frozen = frozen || st.flips[k] >= kMaxFlips;
   st.newton_iterations += iters;
 
   // A point whose draining side is at its minimum length holds by construction.
@@ -350,7 +334,7 @@ double solve(const Model& m, State& s, int c) {
     }
     return false;
   };
-  bool polish = off_law();
+  bool polish = (!settled || frozen) && off_law();
   for (int sweep = 0; polish && sweep < kPolishSweeps; ++sweep) {
     double vmax = 0;
     for (int dir = 0; dir < 2; ++dir)  // forward, then backward (symmetric sweeps)
@@ -409,11 +393,10 @@ double solve(const Model& m, State& s, int c) {
   // A cable that moved no material is elastic bars this step: straight to the commit.
   bool moved = any_moved();
 
-  // Bounds. A point made to stick after the Newton solve (wrong slip direction) keeps its
-  // neighbours' sigma, which can drain a segment below its minimum, even below zero length
-  // (a negative rest length: a huge compression and a blow-up). The step is scaled back
-  // towards sigma = 0 (feasible: the lengths the step started with) until every segment
-  // keeps at least its minimum.
+  // Bounds. The polish and the run remainders (round-off) could leave a segment a hair below
+  // its minimum (below zero length would be a huge compression and a blow-up). The step is
+  // scaled back towards sigma = 0 (feasible: the lengths the step started with) until
+  // every segment keeps at least its minimum.
   if (moved) {
     double a = 1;
     for (int k = f; k < e; ++k) {
@@ -427,10 +410,10 @@ double solve(const Model& m, State& s, int c) {
 
   // Energy safeguard. At fixed node positions moving material between segments can only
   // release elastic energy (a converged capstan solution does; E is convex in sigma). Where
-  // slack segments make the semi-smooth Newton overshoot (a light border node chattering
-  // between two stiff segments), the last iterate can raise the cable's energy instead:
-  // energy from nowhere, and a run that blows up. Such a step is scaled back towards
-  // sigma = 0 (stick) until it releases energy.
+  // the active set did not settle (a point frozen by the anti-cycling rule, the polish's
+  // last sweep), the result could raise the cable's energy instead: energy from nowhere,
+  // and a run that blows up. Such a step is scaled back towards sigma = 0 (stick) until it
+  // releases energy.
   double e_old = 0, e_new = 0;
   for (int k = f; moved && k < e; ++k) {
     e_old += seg_energy(ea, len[k], st.rest[k]);

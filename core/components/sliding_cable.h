@@ -1,8 +1,8 @@
 #pragma once
 // Sliding cables (the curtain effect): a cable through an ordered route of points whose
 // material moves between neighbouring segments where it passes a sliding point, obeying
-// the capstan law T_high <= T_low exp(mu theta). Solved every step by Newton-Raphson with
-// closed-form derivatives on a tridiagonal system and an active set for stick / slip.
+// the capstan law T_high <= T_low exp(mu theta). Solved every step with an active set for
+// stick / slip: each run of slipping points is one scalar equation in one tension.
 #include "components/registry.h"
 
 namespace nf::sliding_cable {

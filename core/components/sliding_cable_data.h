@@ -31,7 +31,7 @@ struct SlidingCableState {
   std::vector<double> tension;   // (n_seg) [N]
   std::vector<int8_t> slip;      // (n_seg) at point k: 0 stick, +1 into k, -1 into k-1
   std::vector<double> slipped;   // (n_seg) [m] cumulated |material moved| through point k
-  int64_t newton_iterations = 0; // summed over the run (solver cost)
+  int64_t newton_iterations = 0; // scalar Newton iterations of the runs, summed (solver cost)
   int64_t polish_updates = 0;    // point updates of the Gauss-Seidel polish (solver cost)
   int64_t solves = 0;            // cable solves in which material moved
   int64_t unconverged = 0;       // of those, ending with the capstan law violated by more
@@ -40,7 +40,7 @@ struct SlidingCableState {
   int64_t held_at_bound = 0;     // solves with a point off the law because the segment it
                                  //   drains is at its minimum length (held by construction)
   // Scratch, sized once (no allocation in a step).
-  std::vector<double> len, dT, ex, sigma, res, lo, di, up, work;  // (n_seg)
+  std::vector<double> len, ex, sigma, coef, lnew, work;  // (n_seg)
   std::vector<Vec3> dir;         // (n_seg)
   std::vector<int8_t> flips;     // (n_seg) wrong-direction resets of point k in this solve
 };
