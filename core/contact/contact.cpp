@@ -7,6 +7,10 @@ namespace nf::contact {
 
 namespace {
 
+// The candidate lists' skin, relative to the body's bounding radius [-]: wider lists are
+// rebuilt less often (a build tests every primitive) but test more primitives each step.
+constexpr double kContactSkin = 0.2;
+
 ContactLaw read_law(Table& t, double def_k) {
   ContactLaw L;
   L.stiffness = t.number("stiffness", def_k, Range::positive());                 // [N/m]
@@ -143,8 +147,12 @@ void boulder_stage(const Model& m, State& s) {
   const bool rings = m.rings.size() > 0;
   double elastic = 0;
   int active = 0;
+  const int nn = m.nodes.size();
   for (int bi = 0; bi < m.bodies.size(); ++bi) {
-    if (!s.active[bi]) continue;
+    if (!s.active[bi]) {
+      s.contact_list_ok[bi] = 0;  // parked: positions may jump before it is back
+      continue;
+    }
     const Shape& sh = m.bodies.shape[bi];
     const Vec3 c = s.bx[bi];
     const Mat3 R = s.bq[bi].toRotationMatrix();
@@ -153,17 +161,51 @@ void boulder_stage(const Model& m, State& s) {
     Vec3 fb = Vec3::Zero(), tb = Vec3::Zero();
     Vec3* u = s.contact_u.data() + static_cast<size_t>(bi) * nprim;
     uint8_t* on = s.contact_on.data() + static_cast<size_t>(bi) * nprim;
-    for (int p = 0; p < nprim; ++p) {
+    int* list = s.contact_list.data() + static_cast<size_t>(bi) * nprim;
+    Vec3* xb = s.contact_list_x.data() + static_cast<size_t>(bi) * nn;
+    auto ends = [&](int p, int& i0, int& i1) {
       const bool seg = p < nbar;
-      const int i0 = seg ? cs.seg0[p] : cs.lone_node[p - nbar];
-      const int i1 = seg ? cs.seg1[p] : i0;
+      i0 = seg ? cs.seg0[p] : cs.lone_node[p - nbar];
+      i1 = seg ? cs.seg1[p] : i0;
+      return seg;
+    };
+    // Broad phase. A primitive outside the sphere grown by the skin at the build stays
+    // outside the sphere while the body and its nodes have each moved less than half the
+    // skin (a segment's points move no more than its ends), so only the list is tested.
+    const double skin = kContactSkin * rb, half2 = 0.25 * skin * skin;  // [m], [m^2]
+    bool build = !s.contact_list_ok[bi] || (c - s.contact_list_c[bi]).squaredNorm() >= half2;
+    for (int i = 0; i < nn && !build; ++i) build = (s.x[i] - xb[i]).squaredNorm() >= half2;
+    if (build) {
+      const double reach2 = (rb + skin) * (rb + skin);
+      int n = 0;
+      for (int p = 0; p < nprim; ++p) {
+        int i0, i1;
+        ends(p, i0, i1);
+        const Vec3 a = s.x[i0], d = s.x[i1] - a;
+        const double dd = d.squaredNorm();
+        const double t = dd > 0 ? clamp01((c - a).dot(d) / dd) : 0;
+        // A non-finite state fails the test and is listed nowhere.
+        if ((a + t * d - c).squaredNorm() < reach2) list[n++] = p;
+        else if (on[p]) release(L, u[p], on[p], s);
+      }
+      s.contact_list_n[bi] = n;
+      std::copy(s.x.begin(), s.x.begin() + nn, xb);
+      s.contact_list_c[bi] = c;
+      s.contact_list_ok[bi] = 1;
+      ++s.contact_list_builds;
+    }
+    const int nlist = s.contact_list_n[bi];
+    for (int li = 0; li < nlist; ++li) {
+      const int p = list[li];
+      int i0, i1;
+      const bool seg = ends(p, i0, i1);
       // A torn ring no longer holds the boulder.
       if (rings && seg && cs.seg_ring[p] >= 0 && s.ring.broken[cs.seg_ring[p]]) {
         if (on[p]) release(L, u[p], on[p], s);
         continue;
       }
       const Vec3 a = s.x[i0], z = s.x[i1];
-      // Broad phase: the segment's closest point to the centre against the bounding sphere.
+      // The segment's closest point to the centre against the bounding sphere.
       const Vec3 d = z - a;
       const double dd = d.squaredNorm();
       double t = dd > 0 ? clamp01((c - a).dot(d) / dd) : 0;

@@ -40,6 +40,11 @@ State make_state(const Model& m) {
   const size_t nprim = m.contact_set.segments() + m.contact_set.lone_node.size();
   s.contact_u.assign(nprim * nb, Vec3::Zero());
   s.contact_on.assign(nprim * nb, 0);
+  s.contact_list.assign(nprim * nb, 0);
+  s.contact_list_n.assign(nb, 0);
+  s.contact_list_ok.assign(nb, 0);
+  s.contact_list_c.assign(nb, Vec3::Zero());
+  s.contact_list_x.assign(nn * nb, Vec3::Zero());
   size_t ground_slots = nn;
   for (const Shape& sh : m.bodies.shape)
     ground_slots += sh.kind == Shape::kSphere ? 1 : sh.vertex.size();

@@ -88,6 +88,15 @@ struct State {
   // then the lone nodes. Ground history per node and per body.
   std::vector<Vec3> contact_u;       // (n_prim * n_body) [m] tangential spring extension
   std::vector<uint8_t> contact_on;   // (n_prim * n_body) 1 while in contact
+  // Candidate lists (a Verlet list per body): the primitives within the bounding sphere
+  // plus a skin when the list was built, valid while the body and every node have moved
+  // less than half the skin since (contact/contact.cpp).
+  std::vector<int> contact_list;        // (n_prim * n_body) primitive indices, ascending
+  std::vector<int> contact_list_n;      // (n_body) entries in use
+  std::vector<uint8_t> contact_list_ok; // (n_body) 0: to be built at the next stage
+  std::vector<Vec3> contact_list_c;     // (n_body) [m] body centre at the build
+  std::vector<Vec3> contact_list_x;     // (n_node * n_body) [m] node positions at the build
+  int64_t contact_list_builds = 0;      // list builds over the run (broad-phase cost)
   std::vector<Vec3> ground_u;        // (n_node + n_body) [m]
   int n_contacts = 0;                // active boulder contacts this step
   double contact_elastic = 0;        // [J] penalty springs of the current boulder contacts

@@ -58,6 +58,36 @@ TEST(Determinism, ContactWithFrictionIsBitIdentical) {
   EXPECT_NE(ha, state_hash(s0));
 }
 
+// The contact candidate lists are a pure speed-up: stepping the same impact with every
+// list rebuilt at every step (the brute-force broad phase over all primitives) gives the
+// same state bit for bit, and the lists are rebuilt far less often than every step.
+TEST(Determinism, ContactCandidateListsChangeNothing) {
+  const Model m = net_model();
+  ASSERT_TRUE(m.has(kContact));
+  auto stepped = [&](bool brute) {
+    State s = make_state(m);
+    compute_forces(m, s);
+    const int steps = static_cast<int>(std::lround(0.08 / m.dt));
+    int max_contacts = 0;
+    for (int i = 0; i < steps; ++i) {
+      if (brute) std::fill(s.contact_list_ok.begin(), s.contact_list_ok.end(), 0);
+      step(m, s);
+      max_contacts = std::max(max_contacts, s.n_contacts);
+    }
+    EXPECT_GT(max_contacts, 0);  // the sphere did hit the net
+    return s;
+  };
+  const State a = stepped(false), b = stepped(true);
+  std::printf("[validation] candidate lists: %lld builds in %lld steps (brute force: %lld)\n",
+              static_cast<long long>(a.contact_list_builds), static_cast<long long>(a.step),
+              static_cast<long long>(b.contact_list_builds));
+  EXPECT_EQ(state_hash(a), state_hash(b));
+  EXPECT_EQ(a.energy.friction, b.energy.friction);
+  EXPECT_EQ(a.energy.contact_damping, b.energy.contact_damping);
+  EXPECT_EQ(b.contact_list_builds, b.step + 1);  // + the initial forces
+  EXPECT_LT(a.contact_list_builds * 20, a.step);
+}
+
 // A scene without boulders: switching contact off changes nothing and the contact stage
 // never runs.
 TEST(Determinism, UnusedEffectSwitchChangesNothing) {
