@@ -506,6 +506,9 @@ void forces(const Model& m, State& s) {
     const RingType& t = types[type[r]];
     double* ep = plastic + 7 * r;
     const double* l0 = rest + 6 * r;
+    // Unrolled, so that kA / kB fold to constants and fn stays in registers (a rolled loop
+    // accumulates through memory: store-to-load chains, a third of the kernel's time).
+#pragma GCC unroll 6
     for (int k = 0; k < 6; ++k) {
       d[k] = p[kB[k]] - p[kA[k]];
       len[k] = d[k].norm();
@@ -524,6 +527,7 @@ void forces(const Model& m, State& s) {
       }
     }
     Vec3 fn[4] = {Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
+#pragma GCC unroll 6
     for (int k = 0; k < 6; ++k) {
       if (!(len[k] > 0)) continue;
       const Vec3 fe = ((k < 4 ? fk[k] + tp : fk[k]) / len[k]) * d[k];
