@@ -106,10 +106,8 @@ inline double bar_law(double e, double& ep, const RingLaw& l, bool plastic, doub
   double f = l.k * (e - ep);
   if (!plastic) return f;
   const double xi = f - l.hp * ep;  // force relative to the back force
-  double dep = 0;
-  if (xi > l.fy) dep = (xi - l.fy) / (l.k + l.hp);
-  else if (xi < -l.fy) dep = (xi + l.fy) / (l.k + l.hp);
-  else return f;
+  if (!(std::abs(xi) > l.fy)) return f;  // one branch, taken by nearly every linkage
+  const double dep = (xi - std::copysign(l.fy, xi)) / (l.k + l.hp);
   const double ep1 = ep + dep;
   work += l.fy * std::abs(dep) + 0.5 * l.hp * (ep1 * ep1 - ep * ep);
   ep = ep1;
