@@ -156,7 +156,7 @@ void init_state(const Model& m, State& s) {
   st.tension.assign(n, 0.0);
   st.slip.assign(n, 0);
   st.slipped.assign(n, 0.0);
-  for (auto* v : {&st.len, &st.ex, &st.sigma, &st.coef, &st.lnew, &st.work}) v->assign(n, 0.0);
+  for (auto* v : {&st.len, &st.ex, &st.sigma, &st.coef, &st.lnew, &st.work, &st.t_start}) v->assign(n, 0.0);
   st.dir.assign(n, Vec3::Zero());
   st.flips.assign(n, 0);
 }
@@ -200,8 +200,13 @@ double solve(const Model& m, State& s, int c) {
   auto tension = [&](int k, double l) { return len[k] > l ? ea * (len[k] - l) / l : 0.0; };
   auto free_pt = [&](int k) { return slip[k] == 1 || slip[k] == -1; };
 
+  // Tensions at the step's start lengths [N] (kept: the energy safeguard's reference).
+  double* t_start = st.t_start.data();
   double tmax = 0;
-  for (int k = f; k < e; ++k) tmax = std::max(tmax, tension(k, st.rest[k]));
+  for (int k = f; k < e; ++k) {
+    t_start[k] = tension(k, st.rest[k]);
+    tmax = std::max(tmax, t_start[k]);
+  }
   // [N] relative to the peak tension, floored at the round-off of EA (L - l) / l.
   const double tol = sc.tolerance * tmax + 100 * std::numeric_limits<double>::epsilon() * ea;
 
@@ -408,26 +413,37 @@ double solve(const Model& m, State& s, int c) {
       for (int k = f + 1; k < e; ++k) sig[k] *= a;
   }
 
+  // The committed lengths and tensions, each evaluated once; a segment's elastic energy
+  // is 1/2 T (L - l) (zero when slack).
+  double* l1 = st.lnew.data();
+  double* t1 = st.work.data();
+  auto commit_values = [&] {
+    double en = 0;
+    for (int k = f; k < e; ++k) {
+      l1[k] = rest_of(k);
+      t1[k] = tension(k, l1[k]);
+      en += 0.5 * t1[k] * (len[k] - l1[k]);
+    }
+    return en;
+  };
+  double e_new = commit_values();
+
   // Energy safeguard. At fixed node positions moving material between segments can only
   // release elastic energy (a converged capstan solution does; E is convex in sigma). Where
   // the active set did not settle (a point frozen by the anti-cycling rule, the polish's
   // last sweep), the result could raise the cable's energy instead: energy from nowhere,
   // and a run that blows up. Such a step is scaled back towards sigma = 0 (stick) until it
   // releases energy.
-  double e_old = 0, e_new = 0;
-  for (int k = f; moved && k < e; ++k) {
-    e_old += seg_energy(ea, len[k], st.rest[k]);
-    e_new += seg_energy(ea, len[k], rest_of(k));
-  }
-  if (moved && e_new > e_old) {
+  if (moved) {
+    double e_old = 0;
+    for (int k = f; k < e; ++k) e_old += 0.5 * t_start[k] * (len[k] - st.rest[k]);
     for (int bt = 0; bt < 8 && e_new > e_old; ++bt) {
       for (int k = f + 1; k < e; ++k) sig[k] *= 0.5;
-      e_new = 0;
-      for (int k = f; k < e; ++k) e_new += seg_energy(ea, len[k], rest_of(k));
+      e_new = commit_values();
     }
     if (e_new > e_old) {
       for (int k = f + 1; k < e; ++k) sig[k] = 0, slip[k] = 0;
-      e_new = e_old;
+      e_new = commit_values();
     }
   }
 
@@ -446,24 +462,24 @@ double solve(const Model& m, State& s, int c) {
   double released = 0;
   if (moved) {
     const double dt = s.dt;
-    double e0 = 0, e1 = 0, work = 0;
+    double e0 = 0, work = 0;
     for (int k = f; k < e; ++k) {
       const int a = sc.n0[k], b = sc.n1[k];
-      const Vec3 d0 = (s.x[b] - dt * s.v[b]) - (s.x[a] - dt * s.v[a]);
-      const double l0 = st.rest[k], l1 = rest_of(k), L0 = d0.norm();
-      const double t0 = L0 > l0 ? ea * (L0 - l0) / l0 : 0.0, t1 = tension(k, l1);
-      e0 += seg_energy(ea, L0, l0);
-      e1 += seg_energy(ea, len[k], l1);
+      const Vec3 dv = dt * (s.v[b] - s.v[a]);
+      const Vec3 d0 = (s.x[b] - s.x[a]) - dv;
+      const double l0 = st.rest[k], L0 = d0.norm();
+      const double t0 = L0 > l0 ? ea * (L0 - l0) / l0 : 0.0;
+      e0 += 0.5 * t0 * (L0 - l0);
       // Forces on a (n0): t dir, on b: -t dir; the nodes do work on the cable against them.
-      const Vec3 f0 = L0 > 0 ? Vec3((t0 / L0) * d0) : Vec3(Vec3::Zero()), f1 = t1 * st.dir[k];
-      work += 0.5 * (f0 + f1).dot(dt * (s.v[b] - s.v[a]));
+      const Vec3 f0 = L0 > 0 ? Vec3((t0 / L0) * d0) : Vec3(Vec3::Zero()), f1 = t1[k] * st.dir[k];
+      work += 0.5 * (f0 + f1).dot(dv);
     }
-    released = work - (e1 - e0);
+    released = work - (e_new - e0);
     // Honesty check of the solve: how far the committed state is from the capstan law.
     double v = 0, vb = 0;
     for (int k = f + 1; k < e; ++k) {
       if (sc.mu[k] < 0) continue;
-      const double tl = tension(k - 1, rest_of(k - 1)), th = tension(k, rest_of(k));
+      const double tl = t1[k - 1], th = t1[k];
       const double vk = std::max(th - ex[k] * tl, tl - ex[k] * th);
       if (held_at_min(k, tl, th)) vb = std::max(vb, vk);
       else v = std::max(v, vk);
@@ -475,14 +491,12 @@ double solve(const Model& m, State& s, int c) {
     st.worst_violation = std::max(st.worst_violation, rel);
   }
   // Commit: new unstretched lengths and forces.
-  for (int k = f; k < e; ++k) {
-    st.rest[k] = rest_of(k);
-    st.tension[k] = tension(k, st.rest[k]);
-  }
   for (int k = f + 1; k < e; ++k)
     if (sig[k] != 0) st.slipped[k] += std::abs(sig[k]);
   for (int k = f; k < e; ++k) {
-    const Vec3 fk = st.tension[k] * st.dir[k];
+    st.rest[k] = l1[k];
+    st.tension[k] = t1[k];
+    const Vec3 fk = t1[k] * st.dir[k];
     s.f[sc.n0[k]] += fk;
     s.f[sc.n1[k]] -= fk;
   }

@@ -40,7 +40,7 @@ struct SlidingCableState {
   int64_t held_at_bound = 0;     // solves with a point off the law because the segment it
                                  //   drains is at its minimum length (held by construction)
   // Scratch, sized once (no allocation in a step).
-  std::vector<double> len, ex, sigma, coef, lnew, work;  // (n_seg)
+  std::vector<double> len, ex, sigma, coef, lnew, work, t_start;  // (n_seg)
   std::vector<Vec3> dir;         // (n_seg)
   std::vector<int8_t> flips;     // (n_seg) wrong-direction resets of point k in this solve
 };
