@@ -296,13 +296,23 @@ double solve(const Model& m, State& s, int c) {
   bool settled = false;
   for (int pass = 0; pass < 32 && !settled; ++pass) {
     iters += solve_runs();
+    // In each run only the point whose flow is the most wrong sticks: sticking them all at
+    // once overcorrects (their neighbours' flows change with them) and the active set
+    // cycles (barrier A: 29,000 of 580,000 solves cycled and left the law off by up to 60 %
+    // of the peak tension for the polish; 21 now).
     bool changed = false;
-    for (int k = f + 1; k < e; ++k)
-      if ((slip[k] == 1 && sig[k] < 0) || (slip[k] == -1 && sig[k] > 0)) {
-        slip[k] = 0;
-        ++st.flips[k];
+    int worst = -1;
+    double wrong = 0;  // [m]
+    for (int k = f + 1; k <= e; ++k) {
+      const bool in_run = k < e && free_pt(k);
+      if (in_run && slip[k] * sig[k] < -wrong) wrong = -slip[k] * sig[k], worst = k;
+      if (!in_run && worst >= 0) {
+        slip[worst] = 0;
+        ++st.flips[worst];
         changed = true;
+        worst = -1, wrong = 0;
       }
+    }
     if (changed) continue;
     for (int k = f; k < e; ++k) st.work[k] = tension(k, rest_of(k));
     const double* T = st.work.data();
