@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <numbers>
 #include <string>
+#include <vector>
 
 #include "components/sliding_cable.h"
 #include "model/builder.h"
@@ -314,6 +315,74 @@ TEST(SlidingCable, ShorteningIsLimitedToWhatTheTimeStepAllows) {
   nf::Model old = m;
   for (int k = 0; k < m.sliding.segments(); ++k) old.sliding.rest0[k] = ref.sliding.rest_min[k];
   EXPECT_LT(nf::estimate_stable_step(old).dt_critical, m.dt);
+}
+
+// A run passes through a segment at its minimum length: its two points act as one, the
+// capstan law holding across both (T_0 = e_1 e_2 T_2) while the short segment keeps the
+// lower tension its minimum length gives. One static solve at fixed positions: segment 0
+// pulled taut, segment 1 (P1 - P2) already at its minimum, segment 2 nearly slack.
+TEST(SlidingCable, RunPassesThroughASegmentAtItsMinimum) {
+  const std::string text = R"(
+[solver]
+dt = 1e-5
+gravity = [0.0, 0.0, 0.0]
+[[point]]
+name = "A"
+position = [0.0, 0.0, 0.0]
+[[point]]
+name = "P1"
+position = [1.0, 0.0, 0.3]
+[[point]]
+name = "P2"
+position = [1.2, 0.0, 0.25]
+[[point]]
+name = "B"
+position = [2.5, 0.0, 0.0]
+[[anchor]]
+point = "A"
+[[anchor]]
+point = "P1"
+[[anchor]]
+point = "P2"
+[[anchor]]
+point = "B"
+[[sliding_cable]]
+name = "rope"
+points = ["A", "P1", "P2", "B"]
+diameter = 0.008
+linear_density = 0.0
+friction = 0.2
+min_segment_ratio = 0.9999
+[[phase]]
+name = "run"
+duration = 0.1
+)";
+  nf::Model m = build(text);
+  // Only segment 1 is that short a minimum (min_segment_ratio is per cable).
+  m.sliding.rest_min[0] = 0.05 * m.sliding.rest0[0];
+  m.sliding.rest_min[2] = 0.05 * m.sliding.rest0[2];
+  nf::State s = nf::make_state(m);
+  const double ea = m.sliding.ea[0];
+  std::vector<double> L(3);
+  for (int k = 0; k < 3; ++k) L[k] = (s.x[m.sliding.n1[k]] - s.x[m.sliding.n0[k]]).norm();
+  s.slide.rest[0] = ea * L[0] / (ea + 5000.0);  // 5 kN
+  s.slide.rest[1] = m.sliding.rest_min[1];
+  s.slide.rest[2] = ea * L[2] / (ea + 10.0);  // 10 N
+  const double total = s.slide.rest[0] + s.slide.rest[1] + s.slide.rest[2];
+  nf::sliding_cable::solve(m, s, 0);
+  auto dir = [&](int k) { return (s.x[m.sliding.n1[k]] - s.x[m.sliding.n0[k]]).normalized(); };
+  const double e1 = std::exp(0.2 * std::acos(dir(0).dot(dir(1))));
+  const double e2 = std::exp(0.2 * std::acos(dir(1).dot(dir(2))));
+  const double* T = s.slide.tension.data();
+  std::printf("[sliding] through the short segment: T = %.2f, %.2f, %.2f N; T0 / T2 = %.6f, e1 e2 = %.6f\n",
+              T[0], T[1], T[2], T[0] / T[2], e1 * e2);
+  EXPECT_NEAR(s.slide.rest[0] + s.slide.rest[1] + s.slide.rest[2], total, 1e-14);
+  EXPECT_NEAR(s.slide.rest[1], m.sliding.rest_min[1], 1e-12);  // still at its minimum
+  EXPECT_GT(T[2], 10.0);                                          // material flowed through
+  EXPECT_NEAR(T[0] / T[2], e1 * e2, 1e-8 * e1 * e2);               // one law across both points
+  EXPECT_LT(T[1], T[0] / e1);                                      // the short segment held
+  EXPECT_EQ(s.slide.slip[1], -1);                                  // both slip towards A
+  EXPECT_EQ(s.slide.slip[2], -1);
 }
 
 TEST(SlidingCable, CurtainSwitch) {
