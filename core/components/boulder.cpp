@@ -2,6 +2,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <stdexcept>
 #include <cmath>
 #include <numbers>
 
@@ -20,6 +21,7 @@ Shape polyhedron_from_planes(const std::vector<Vec3>& normal, const std::vector<
   Shape s;
   s.kind = Shape::kPolyhedron;
   const int nf = static_cast<int>(normal.size());
+  if (nf > Shape::kMaxFaces) throw std::logic_error("polyhedron_from_planes: more faces than Shape::kMaxFaces");
   const double scale = *std::max_element(offset.begin(), offset.end());
   const double tol = 1e-9 * scale;
   // Vertices: every triple of planes meeting in a point inside all the others.

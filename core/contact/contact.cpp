@@ -69,56 +69,46 @@ inline double clamp01(double t) { return t < 0 ? 0 : (t > 1 ? 1 : t); }
 }  // namespace
 
 double segment_depth(const Shape& sh, const Vec3& a, const Vec3& b, double& t, Vec3& N) {
-  // phi(t) = max_k (alpha_k + beta_k t), convex: walk its upper envelope from t = 0.
+  // phi(t) = max_k (alpha_k + beta_k t), convex: walk its upper envelope from t = 0. Each
+  // face's alpha and beta are computed once (the walk visits every face per kink).
   const int nf = static_cast<int>(sh.normal.size());
+  double al[Shape::kMaxFaces], be[Shape::kMaxFaces];
   const Vec3 d = b - a;
   int k = 0;
-  double best = -kInf;
   for (int j = 0; j < nf; ++j) {
-    const double al = sh.normal[j].dot(a) - sh.offset[j];
-    const double be = sh.normal[j].dot(d);
-    if (al > best || (al == best && be > sh.normal[k].dot(d))) {
-      best = al;
-      k = j;
-    }
+    al[j] = sh.normal[j].dot(a) - sh.offset[j];
+    be[j] = sh.normal[j].dot(d);
+    if (al[j] > al[k] || (al[j] == al[k] && be[j] > be[k])) k = j;
   }
   t = 0;
-  double ak = sh.normal[k].dot(a) - sh.offset[k], bk = sh.normal[k].dot(d);
   for (int guard = 0; guard < nf + 1; ++guard) {
-    if (bk >= 0) break;  // rising from here: minimum at t
+    if (be[k] >= 0) break;  // rising from here: minimum at t
     double tn = 1;
     int jn = -1;
-    double ajn = 0, bjn = 0;
     for (int j = 0; j < nf; ++j) {
-      const double bj = sh.normal[j].dot(d);
-      if (bj <= bk) continue;
-      const double aj = sh.normal[j].dot(a) - sh.offset[j];
-      const double tj = (ak - aj) / (bj - bk);
-      if (tj < tn || (tj == tn && jn >= 0 && bj > bjn)) {
+      if (be[j] <= be[k]) continue;
+      const double tj = (al[k] - al[j]) / (be[j] - be[k]);
+      if (tj < tn || (tj == tn && jn >= 0 && be[j] > be[jn])) {
         tn = tj;
         jn = j;
-        ajn = aj;
-        bjn = bj;
       }
     }
     if (jn < 0) {
       t = 1;  // line k stays on top and keeps falling to the end
       N = sh.normal[k];
-      return ak + bk;
+      return al[k] + be[k];
     }
     t = std::max(t, tn);
-    if (bjn >= 0) {
+    if (be[jn] >= 0) {
       // Minimum at the kink between faces k and jn: the combination whose slope is zero.
-      const double lam = bjn / (bjn - bk);
+      const double lam = be[jn] / (be[jn] - be[k]);
       N = lam * sh.normal[k] + (1 - lam) * sh.normal[jn];
-      return ak + bk * t;
+      return al[k] + be[k] * t;
     }
     k = jn;
-    ak = ajn;
-    bk = bjn;
   }
   N = sh.normal[k];
-  return ak + bk * t;
+  return al[k] + be[k] * t;
 }
 
 void build(Table& root, ModelBuilder& b) {

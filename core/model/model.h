@@ -88,6 +88,7 @@ struct Anchors {
 
 // Convex shape of a rigid body, in its body frame (origin at the centre of mass).
 struct Shape {
+  static constexpr int kMaxFaces = 64;  // the contact query keeps per-face values on the stack
   enum Kind { kSphere, kPolyhedron } kind = kSphere;
   double radius = 0;         // [m] sphere radius
   double bound_radius = 0;   // [m] radius of the bounding sphere about the centre of mass
