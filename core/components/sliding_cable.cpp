@@ -246,12 +246,12 @@ double solve(const Model& m, State& s, int c) {
       for (; its < 60; ++its) {
         double g = -S, dg = 0;
         for (int j = a; j <= b; ++j) {
-          const double q = ea + coef[j] * T;
-          const double l = ea * len[j] / q;
+          const double inv_q = 1 / (ea + coef[j] * T);  // the iteration's one division
+          const double l = ea * len[j] * inv_q;
           const bool above = l > sc.rest_min[j];
           lnew[j] = above ? l : sc.rest_min[j];
           g += lnew[j];
-          dg -= above ? l * coef[j] / q : 0.0;  // dl_j/dT
+          dg -= above ? l * coef[j] * inv_q : 0.0;  // dl_j/dT
         }
         // The remainder lands on the last segment: its tension error is its stiffness
         // times g.
@@ -478,10 +478,10 @@ double solve(const Model& m, State& s, int c) {
       const Vec3 dv = dt * (s.v[b] - s.v[a]);
       const Vec3 d0 = (s.x[b] - s.x[a]) - dv;
       const double l0 = st.rest[k], L0 = d0.norm();
-      const double t0 = L0 > l0 ? ea * (L0 - l0) / l0 : 0.0;
-      e0 += 0.5 * t0 * (L0 - l0);
+      const double t0_L0 = L0 > l0 ? ea * (L0 - l0) / (l0 * L0) : 0.0;  // [N/m] tension / length
+      e0 += 0.5 * t0_L0 * L0 * (L0 - l0);
       // Forces on a (n0): t dir, on b: -t dir; the nodes do work on the cable against them.
-      const Vec3 f0 = L0 > 0 ? Vec3((t0 / L0) * d0) : Vec3(Vec3::Zero()), f1 = t1[k] * st.dir[k];
+      const Vec3 f0 = t0_L0 * d0, f1 = t1[k] * st.dir[k];
       work += 0.5 * (f0 + f1).dot(dv);
     }
     released = work - (e_new - e0);
