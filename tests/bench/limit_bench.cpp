@@ -68,8 +68,13 @@ struct OpCounts {
   double node = 23;          // two half kicks (7 each), drift (6), gravity (3)
   double bar = 25;           // difference, length, tension, force, two accumulations
   double ring = 260;         // 6 linkages (elastoplastic bar ~35 each) + the perimeter loop
-  double sliding_seg = 310;  // geometry 15, capstan factor 45, ~6 Newton iterations x 40, forces 10
-  double contact_seg = 30;   // the boulder's distance test against every contact segment
+  // Geometry 15, capstan factor 45, start tensions 5, the runs' Newton (about 2.3 segment
+  // iterations per solve x 10), the active-set passes (1.8 x 12), the committed values,
+  // safeguard, friction work and honesty check 50, forces 10 (session 6's run solver; the
+  // tridiagonal Newton before it: ~6 iterations x 40, 310 in all).
+  double sliding_seg = 170;
+  double contact_seg = 30;   // the boulder's distance test against a listed contact segment
+  double contact_node = 8;   // per node: its displacement since the candidate list was built
   double contact_active = 300;  // an active contact: closest features, penalty, friction
   double device = 40;        // elastoplastic bar with stroke logic
 };
@@ -86,18 +91,29 @@ void BM_BarrierAImpactStep(benchmark::State& st) {
   nf::State& s = r.state;
   for (int i = 0; i < 100; ++i) nf::step(m, s);
   const int contacts = s.n_contacts;  // the block is deep in the net here
+  int listed = 0;                      // candidate primitives the contact stage tests
+  for (int b = 0; b < m.bodies.size(); ++b)
+    if (s.active[b]) listed += s.contact_list_n[b];
+  const int64_t builds0 = s.contact_list_builds;
   for (auto _ : st) {
     nf::step(m, s);
     benchmark::ClobberMemory();
   }
   const double op_rate = measure_op_rate(0.3);
   const OpCounts c;
+  // A list build tests every primitive; its share per step is measured over the timing.
+  const double builds_per_step =
+      static_cast<double>(s.contact_list_builds - builds0) / static_cast<double>(st.iterations());
   const double ops = c.node * m.nodes.size() + c.bar * m.bars.size() + c.ring * m.rings.size() +
-                     c.sliding_seg * m.sliding.segments() + c.contact_seg * m.contact_set.segments() +
-                     c.contact_active * contacts + c.device * m.dissipators.size();
+                     c.sliding_seg * m.sliding.segments() + c.contact_seg * listed +
+                     c.contact_seg * builds_per_step * m.contact_set.segments() +
+                     c.contact_node * m.nodes.size() + c.contact_active * contacts +
+                     c.device * m.dissipators.size();
   const double floor_s = ops / op_rate;
   st.counters["nodes"] = m.nodes.size();
   st.counters["contacts_at_start"] = contacts;
+  st.counters["contact_listed"] = listed;
+  st.counters["list_builds_per_step"] = builds_per_step;
   st.counters["node_steps_per_s"] =
       benchmark::Counter(static_cast<double>(st.iterations()) * m.nodes.size(), benchmark::Counter::kIsRate);
   st.counters["time_factor"] =
