@@ -177,9 +177,8 @@ double solve(const Model& m, State& s, int c) {
     const Vec3 d = s.x[sc.n1[k]] - s.x[sc.n0[k]];
     len[k] = d.norm();
     st.dir[k] = len[k] > 0 ? Vec3(d / len[k]) : Vec3(Vec3::Zero());
-    // Warm start: a point that slipped last step starts from last step's flow.
-    if (k == f || !(slip[k] == 1 || slip[k] == -1)) sig[k] = 0;
   }
+  sig[f] = 0;  // no point before the first segment (rest_of reads it); solve_runs sets the rest
   for (int k = f + 1; k < e; ++k) {
     const double mu = sc.mu[k];
     if (mu < 0) continue;
@@ -222,7 +221,7 @@ double solve(const Model& m, State& s, int c) {
   double* coef = st.coef.data();  // c_j [-]
   double* lnew = st.lnew.data();  // l_j [m]
   auto solve_run = [&](int a, int b) {
-    double S = 0, g0 = -0.0, c = 1;
+    double S = 0, g0 = 0, c = 1;
     for (int j = a; j <= b; ++j) {
       if (j > a) c = slip[j] == 1 ? c * ex[j] : c / ex[j];
       coef[j] = c;

@@ -66,12 +66,19 @@ inline void release(const ContactLaw& L, Vec3& u, uint8_t& on, State& s) {
 
 inline double clamp01(double t) { return t < 0 ? 0 : (t > 1 ? 1 : t); }
 
+// The parameter t in [0, 1] of the point of segment a + t d closest to c.
+inline double closest_param(const Vec3& a, const Vec3& d, const Vec3& c) {
+  const double dd = d.squaredNorm();
+  return dd > 0 ? clamp01((c - a).dot(d) / dd) : 0;
+}
+
 }  // namespace
 
 double segment_depth(const Shape& sh, const Vec3& a, const Vec3& b, double& t, Vec3& N) {
   // phi(t) = max_k (alpha_k + beta_k t), convex: walk its upper envelope from t = 0. Each
   // face's alpha and beta are computed once (the walk visits every face per kink).
-  const int nf = static_cast<int>(sh.normal.size());
+  // (polyhedron_from_planes builds 1 to kMaxFaces faces; the clamp says so to the compiler)
+  const int nf = std::clamp(static_cast<int>(sh.normal.size()), 1, Shape::kMaxFaces);
   double al[Shape::kMaxFaces], be[Shape::kMaxFaces];
   const Vec3 d = b - a;
   int k = 0;
@@ -172,10 +179,8 @@ void boulder_stage(const Model& m, State& s) {
         int i0, i1;
         ends(p, i0, i1);
         const Vec3 a = s.x[i0], d = s.x[i1] - a;
-        const double dd = d.squaredNorm();
-        const double t = dd > 0 ? clamp01((c - a).dot(d) / dd) : 0;
         // A non-finite state fails the test and is listed nowhere.
-        if ((a + t * d - c).squaredNorm() < reach2) list[n++] = p;
+        if ((a + closest_param(a, d, c) * d - c).squaredNorm() < reach2) list[n++] = p;
         else if (on[p]) release(L, u[p], on[p], s);
       }
       s.contact_list_n[bi] = n;
@@ -197,8 +202,7 @@ void boulder_stage(const Model& m, State& s) {
       const Vec3 a = s.x[i0], z = s.x[i1];
       // The segment's closest point to the centre against the bounding sphere.
       const Vec3 d = z - a;
-      const double dd = d.squaredNorm();
-      double t = dd > 0 ? clamp01((c - a).dot(d) / dd) : 0;
+      double t = closest_param(a, d, c);
       Vec3 q = a + t * d;
       if (!((q - c).squaredNorm() < rb * rb)) {  // also skips a non-finite state
         if (on[p]) release(L, u[p], on[p], s);

@@ -57,9 +57,9 @@ std::vector<double> node_omega2(const Model& m, double* kc_out, double* zeta_out
 
 namespace {
 
-// The bound without its description: the node (or the post, *post_at) that sets it and
-// the contact penalty it includes (*kc).
-StableStep bound(const Model& m, const State* s, int* post_at_out, double* kc_out) {
+// The bound without its description: the node (or the post, *post_at_out) that sets it and
+// the contact penalty it includes (*kc_out); either output may be null.
+StableStep bound(const Model& m, const State* s, int* post_at_out = nullptr, double* kc_out = nullptr) {
   const int n = m.nodes.size();
   double kc = 0, zeta = 0;
   const std::vector<double> omega2 = node_omega2(m, &kc, &zeta, s);
@@ -91,18 +91,14 @@ StableStep bound(const Model& m, const State* s, int* post_at_out, double* kc_ou
     // The dashpot shortens the stable step: dt = 2/omega (sqrt(1 + z^2) - z).
     r.dt_critical = 2 / std::sqrt(r.omega2) * dashpot_factor(zeta);
   }
-  *post_at_out = post_at;
-  *kc_out = kc;
+  if (post_at_out) *post_at_out = post_at;
+  if (kc_out) *kc_out = kc;
   return r;
 }
 
 }  // namespace
 
-double critical_step(const Model& m, const State& s) {
-  int post_at = -1;
-  double kc = 0;
-  return bound(m, &s, &post_at, &kc).dt_critical;
-}
+double critical_step(const Model& m, const State& s) { return bound(m, &s).dt_critical; }
 
 StableStep estimate_stable_step(const Model& m, const State* s) {
   int post_at = -1;
