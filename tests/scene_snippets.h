@@ -5,13 +5,17 @@
 
 namespace nf::test {
 
+// Point `name` at `position` (a TOML array, m), anchored.
+inline std::string anchored_point(const std::string& name, const std::string& position) {
+  return "[[point]]\nname = \"" + name + "\"\nposition = " + position + "\n[[anchor]]\npoint = \"" + name + "\"\n";
+}
+
 // Points `pa` and `pb` at the given positions (TOML arrays, m), both anchored, and a cable
 // `name` from pa to pb of `segments` bars and `diameter` [m]; extra lines go into its table.
 inline std::string anchored_cable_named(const std::string& name, const std::string& pa, const std::string& pb,
                                         const std::string& a, const std::string& b, int segments, double diameter,
                                         const std::string& cable_extra = "") {
-  return "[[point]]\nname = \"" + pa + "\"\nposition = " + a + "\n[[point]]\nname = \"" + pb + "\"\nposition = " +
-         b + "\n[[anchor]]\npoint = \"" + pa + "\"\n[[anchor]]\npoint = \"" + pb + "\"\n[[cable]]\nname = \"" + name +
+  return anchored_point(pa, a) + anchored_point(pb, b) + "[[cable]]\nname = \"" + name +
          "\"\npoints = [\"" + pa + "\", \"" + pb + "\"]\nsegments = " + std::to_string(segments) +
          "\ndiameter = " + std::to_string(diameter) + "\n" + cable_extra;
 }

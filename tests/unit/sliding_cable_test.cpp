@@ -12,6 +12,7 @@
 #include "components/sliding_cable.h"
 #include "model/builder.h"
 #include "procedures/runner.h"
+#include "scene_snippets.h"
 #include "scene/reader.h"
 #include "step/energy.h"
 #include "step/stable_dt.h"
@@ -42,8 +43,7 @@ struct Atwood {
     std::string route = "\"A\"";
     for (size_t i = 0; i < corners.size(); ++i) {
       const std::string n = "C" + std::to_string(i);
-      s += "[[point]]\nname = \"" + n + "\"\nposition = " + vec(corners[i][0], corners[i][1], corners[i][2]) + "\n";
-      s += "[[anchor]]\npoint = \"" + n + "\"\n";
+      s += nf::test::anchored_point(n, vec(corners[i][0], corners[i][1], corners[i][2]));
       route += ", \"" + n + "\"";
     }
     route += ", \"B\"";
@@ -322,30 +322,10 @@ TEST(SlidingCable, ShorteningIsLimitedToWhatTheTimeStepAllows) {
 // lower tension its minimum length gives. One static solve at fixed positions: segment 0
 // pulled taut, segment 1 (P1 - P2) already at its minimum, segment 2 nearly slack.
 TEST(SlidingCable, RunPassesThroughASegmentAtItsMinimum) {
-  const std::string text = R"(
-[solver]
-dt = 1e-5
-gravity = [0.0, 0.0, 0.0]
-[[point]]
-name = "A"
-position = [0.0, 0.0, 0.0]
-[[point]]
-name = "P1"
-position = [1.0, 0.0, 0.3]
-[[point]]
-name = "P2"
-position = [1.2, 0.0, 0.25]
-[[point]]
-name = "B"
-position = [2.5, 0.0, 0.0]
-[[anchor]]
-point = "A"
-[[anchor]]
-point = "P1"
-[[anchor]]
-point = "P2"
-[[anchor]]
-point = "B"
+  using nf::test::anchored_point;
+  const std::string text = "[solver]\ndt = 1e-5\ngravity = [0.0, 0.0, 0.0]\n" + anchored_point("A", "[0.0, 0.0, 0.0]") +
+                           anchored_point("P1", "[1.0, 0.0, 0.3]") + anchored_point("P2", "[1.2, 0.0, 0.25]") +
+                           anchored_point("B", "[2.5, 0.0, 0.0]") + R"(
 [[sliding_cable]]
 name = "rope"
 points = ["A", "P1", "P2", "B"]
