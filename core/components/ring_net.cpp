@@ -473,89 +473,239 @@ void init_state(const Model& m, State& s) {
   st.n_broken = 0;
 }
 
-// Hot loop: one pass over the rings; per ring gather 4 nodes, 7 laws, scatter 4 forces.
-void forces(const Model& m, State& s) {
-  const RingNets& rn = m.rings;
-  const int n = rn.size();
-  const int* node = rn.node.data();
-  const int* type = rn.type.data();
-  const double* rest = rn.rest.data();
-  const RingType* types = rn.types.data();
-  RingNetState& st = s.ring;
-  double* plastic = st.plastic.data();
-  double* perim = st.perimeter.data();
-  double* tension = st.tension.data();
-  double* peak = st.peak.data();
-  uint8_t* broken = st.broken.data();
-  const Vec3* x = s.x.data();
-  Vec3* f = s.f.data();
-  const bool plastic_on = m.has(kPlasticity), rupture_on = m.has(kRupture);
-  double work = 0;
-  double peak_all = st.peak_all;
-  double peak_phase = st.peak_phase;
-  int peak_ring = st.peak_ring;
+namespace {
 
-  for (int r = 0; r < n; ++r) {
-    if (broken[r]) continue;
-    const int* q = node + 4 * r;
-    const Vec3 p[4] = {x[q[0]], x[q[1]], x[q[2]], x[q[3]]};
-    Vec3 d[6];
-    double len[6], fk[6];
-    const RingType& t = types[type[r]];
-    double* ep = plastic + 7 * r;
-    const double* l0 = rest + 6 * r;
-    // Unrolled, so that kA / kB fold to constants and fn stays in registers (a rolled loop
-    // accumulates through memory: store-to-load chains, a third of the kernel's time).
+// One pass over the rings: what every ring reads, and the accumulators it adds to (in ring
+// order, so that the lane path below gives the same sums as the ring-by-ring one).
+struct Pass {
+  const RingNets& rn;
+  RingNetState& st;
+  const State& s;
+  const Vec3* x;
+  Vec3* f;
+  bool plastic_on, rupture_on;
+  double work = 0;  // [J]
+  double peak_all, peak_phase;  // [N]
+  int peak_ring;
+};
+
+// Bookkeeping of intact ring r, whose perimeter tension is tp [N] and side forces fk [N]:
+// its tension records; false when it ruptures now (then break_ring, not the scatter).
+[[gnu::always_inline]] inline bool record_ring(Pass& p, int r, double tp, const double fk[4]) {
+  RingNetState& st = p.st;
+  st.perimeter[r] = tp;
+  st.tension[r] = tp + std::max(std::max(fk[0], fk[1]), std::max(fk[2], fk[3]));
+  p.peak_phase = std::max(p.peak_phase, tp);
+  if (tp > st.peak[r]) {
+    st.peak[r] = tp;
+    if (tp > p.peak_all) {
+      p.peak_all = tp;
+      p.peak_ring = r;
+    }
+  }
+  return !(p.rupture_on && tp > p.rn.types[p.rn.type[r]].ultimate_tension);
+}
+
+// Ring r breaks: it carries nothing from now on. The energy released is its elastic energy
+// here plus the kinetic energy the closing half-kick of its node forces fn [N] would have
+// given its nodes (what the integrator no longer does; O(dt), but at a rupture the force
+// jump is large): 1/2 m (|v + h f/(2m)|^2 - |v|^2), v the half-step velocity.
+void break_ring(Pass& p, int r, const Vec3 fn[4]) {
+  RingNetState& st = p.st;
+  const State& s = p.s;
+  const int* q = &p.rn.node[4 * r];
+  st.broken[r] = 1;
+  st.broken_t[r] = s.t;
+  ++st.n_broken;
+  double released = ring_elastic(p.rn, r, p.x, &st.plastic[7 * r]);
+  for (int i = 0; i < 4; ++i) {
+    const double w = s.inv_mass[q[i]];
+    if (w > 0) released += 0.5 * s.dt * s.v[q[i]].dot(fn[i]) + 0.125 * s.dt * s.dt * w * fn[i].squaredNorm();
+  }
+  p.work += released;
+  st.perimeter[r] = st.tension[r] = 0;
+}
+
+// Ring r alone: gather 4 nodes, 7 laws, scatter 4 forces.
+void ring_one(Pass& p, int r) {
+  const int* q = &p.rn.node[4 * r];
+  const Vec3* x = p.x;
+  const Vec3 pt[4] = {x[q[0]], x[q[1]], x[q[2]], x[q[3]]};
+  Vec3 d[6];
+  double len[6], fk[6];
+  const RingType& t = p.rn.types[p.rn.type[r]];
+  double* ep = &p.st.plastic[7 * r];
+  const double* l0 = &p.rn.rest[6 * r];
+  // Unrolled, so that kA / kB fold to constants and fn stays in registers (a rolled loop
+  // accumulates through memory: store-to-load chains, a third of the kernel's time).
 #pragma GCC unroll 6
-    for (int k = 0; k < 6; ++k) {
-      d[k] = p[kB[k]] - p[kA[k]];
-      len[k] = d[k].norm();
-      fk[k] = bar_law(len[k] - l0[k], ep[k], k < 4 ? t.side : t.diagonal, plastic_on, work);
-    }
-    const double per = len[0] + len[1] + len[2] + len[3];
-    const double tp = loop_law(per - t.wire_length, ep[6], t.perimeter, plastic_on, work);
-    perim[r] = tp;
-    tension[r] = tp + std::max(std::max(fk[0], fk[1]), std::max(fk[2], fk[3]));
-    peak_phase = std::max(peak_phase, tp);
-    if (tp > peak[r]) {
-      peak[r] = tp;
-      if (tp > peak_all) {
-        peak_all = tp;
-        peak_ring = r;
-      }
-    }
-    Vec3 fn[4] = {Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
+  for (int k = 0; k < 6; ++k) {
+    d[k] = pt[kB[k]] - pt[kA[k]];
+    len[k] = d[k].norm();
+    fk[k] = bar_law(len[k] - l0[k], ep[k], k < 4 ? t.side : t.diagonal, p.plastic_on, p.work);
+  }
+  const double per = len[0] + len[1] + len[2] + len[3];
+  const double tp = loop_law(per - t.wire_length, ep[6], t.perimeter, p.plastic_on, p.work);
+  Vec3 fn[4] = {Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
 #pragma GCC unroll 6
-    for (int k = 0; k < 6; ++k) {
-      if (!(len[k] > 0)) continue;
-      const Vec3 fe = ((k < 4 ? fk[k] + tp : fk[k]) / len[k]) * d[k];
-      fn[kA[k]] += fe;
-      fn[kB[k]] -= fe;
+  for (int k = 0; k < 6; ++k) {
+    if (!(len[k] > 0)) continue;
+    const Vec3 fe = ((k < 4 ? fk[k] + tp : fk[k]) / len[k]) * d[k];
+    fn[kA[k]] += fe;
+    fn[kB[k]] -= fe;
+  }
+  if (!record_ring(p, r, tp, fk)) return break_ring(p, r, fn);
+  for (int i = 0; i < 4; ++i) p.f[q[i]] += fn[i];
+}
+
+// Rings r0 and r0 + 1 together, one SIMD lane each (SSE2, in every x86-64): the same
+// operations in the same order as ring_one, so forces, plastic elongations and the ledger
+// are bit-identical (tests/unit/test_ring_net.cpp checks it). The laws run on both lanes
+// with their elastic branch; a lane where one yields runs its laws again with ring_one's
+// code. The rings must be intact and of one type.
+#if defined(__SSE2__) && defined(__GNUC__)
+constexpr int kLanes = 2;
+using D2 = double __attribute__((vector_size(16)));  // GCC vector extension, 2 lanes
+inline D2 sqrt2(D2 a) { return __builtin_ia32_sqrtpd(a); }
+inline bool any(decltype(D2{} > D2{}) m) { return (m[0] | m[1]) != 0; }
+
+void ring_lanes(Pass& p, int r0) {
+  const int* q = &p.rn.node[4 * r0];
+  const Vec3* x = p.x;
+  const RingType& t = p.rn.types[p.rn.type[r0]];
+  D2 px[4], py[4], pz[4];
+  for (int i = 0; i < 4; ++i) {
+    const Vec3 &a = x[q[i]], &b = x[q[4 + i]];
+    px[i] = D2{a.x(), b.x()};
+    py[i] = D2{a.y(), b.y()};
+    pz[i] = D2{a.z(), b.z()};
+  }
+  double* ep0 = &p.st.plastic[7 * r0];
+  const double* l0 = &p.rn.rest[6 * r0];
+  const D2 zero = {0.0, 0.0};
+  D2 dx[6], dy[6], dz[6], len[6], e[6], fk[6];
+  bool yields = false;
+#pragma GCC unroll 6
+  for (int k = 0; k < 6; ++k) {
+    dx[k] = px[kB[k]] - px[kA[k]];
+    dy[k] = py[kB[k]] - py[kA[k]];
+    dz[k] = pz[kB[k]] - pz[kA[k]];
+    len[k] = sqrt2(dx[k] * dx[k] + dy[k] * dy[k] + dz[k] * dz[k]);
+    const RingLaw& l = k < 4 ? t.side : t.diagonal;
+    const D2 ep = {ep0[k], ep0[7 + k]};
+    e[k] = len[k] - D2{l0[k], l0[6 + k]};
+    fk[k] = l.k * (e[k] - ep);
+    if (p.plastic_on) {
+      const D2 xi = fk[k] - l.hp * ep;  // |xi| > fy, NaN never
+      yields |= any(xi > l.fy) || any(-xi > l.fy);
     }
-    if (rupture_on && tp > t.ultimate_tension) {
-      // The ring breaks: it carries nothing from now on. The energy released is its elastic
-      // energy here plus the kinetic energy the closing half-kick of its forces would have
-      // given its nodes (what the integrator no longer does; O(dt), but at a rupture the
-      // force jump is large): 1/2 m (|v + h f/(2m)|^2 - |v|^2), v the half-step velocity.
-      broken[r] = 1;
-      st.broken_t[r] = s.t;
-      ++st.n_broken;
-      double released = ring_elastic(rn, r, x, ep);
-      for (int i = 0; i < 4; ++i) {
-        const double w = s.inv_mass[q[i]];
-        if (w > 0) released += 0.5 * s.dt * s.v[q[i]].dot(fn[i]) + 0.125 * s.dt * s.dt * w * fn[i].squaredNorm();
+  }
+  const D2 per = len[0] + len[1] + len[2] + len[3];
+  const D2 ep6 = {ep0[6], ep0[13]};
+  const D2 ew = per - t.wire_length;
+  const D2 tf = t.perimeter.k * (ew - ep6);
+  D2 tp = tf > 0 ? tf : zero;
+  if (p.plastic_on) yields |= any(tf > 0 && tf - t.perimeter.hp * ep6 > t.perimeter.fy);
+
+  // Yielding lanes: ring_one's laws (which update the plastic elongations), their work
+  // kept per lane so that it joins the ledger in ring order.
+  double inc[kLanes][7];
+  bool lane_yields[kLanes] = {};
+  if (yields) {
+    for (int j = 0; j < kLanes; ++j) {
+      double* ep = ep0 + 7 * j;
+      bool y = tf[j] > 0 && tf[j] - t.perimeter.hp * ep[6] > t.perimeter.fy;
+      for (int k = 0; k < 6; ++k) {
+        const RingLaw& l = k < 4 ? t.side : t.diagonal;
+        y |= std::abs(fk[k][j] - l.hp * ep[k]) > l.fy;
       }
-      work += released;
-      perim[r] = tension[r] = 0;
+      if (!y) continue;
+      lane_yields[j] = true;
+      for (int k = 0; k < 6; ++k) {
+        inc[j][k] = 0;
+        fk[k][j] = bar_law(e[k][j], ep[k], k < 4 ? t.side : t.diagonal, true, inc[j][k]);
+      }
+      inc[j][6] = 0;
+      tp[j] = loop_law(ew[j], ep[6], t.perimeter, true, inc[j][6]);
+    }
+  }
+
+  D2 fx[4] = {zero, zero, zero, zero}, fy[4] = {zero, zero, zero, zero},
+     fz[4] = {zero, zero, zero, zero};
+#pragma GCC unroll 6
+  for (int k = 0; k < 6; ++k) {
+    const D2 sc = (k < 4 ? fk[k] + tp : fk[k]) / len[k];
+    const auto live = len[k] > 0;  // ring_one skips a linkage of no length
+    const D2 ex = live ? sc * dx[k] : zero, ey = live ? sc * dy[k] : zero,
+             ez = live ? sc * dz[k] : zero;
+    fx[kA[k]] += ex, fy[kA[k]] += ey, fz[kA[k]] += ez;
+    fx[kB[k]] -= ex, fy[kB[k]] -= ey, fz[kB[k]] -= ez;
+  }
+  for (int j = 0; j < kLanes; ++j) {
+    if (lane_yields[j])
+      for (int k = 0; k < 7; ++k) p.work += inc[j][k];
+    const double fs[4] = {fk[0][j], fk[1][j], fk[2][j], fk[3][j]};
+    if (!record_ring(p, r0 + j, tp[j], fs)) {
+      const Vec3 fn[4] = {{fx[0][j], fy[0][j], fz[0][j]}, {fx[1][j], fy[1][j], fz[1][j]},
+                          {fx[2][j], fy[2][j], fz[2][j]}, {fx[3][j], fy[3][j], fz[3][j]}};
+      break_ring(p, r0 + j, fn);
       continue;
     }
-    for (int i = 0; i < 4; ++i) f[q[i]] += fn[i];
+    // Component by component from the lanes (a Vec3 built from them would go through
+    // memory, a store-forwarding stall per node).
+    for (int i = 0; i < 4; ++i) {
+      double* fi = p.f[q[4 * j + i]].data();
+      fi[0] += fx[i][j];
+      fi[1] += fy[i][j];
+      fi[2] += fz[i][j];
+    }
   }
-  st.peak_all = peak_all;
-  st.peak_phase = peak_phase;
-  st.peak_ring = peak_ring;
-  s.energy.net_plastic += work;
 }
+#else
+constexpr int kLanes = 1;
+void ring_lanes(Pass& p, int r0) { ring_one(p, r0); }
+#endif
+
+}  // namespace
+
+namespace {
+
+// One pass over the rings, kLanes at a time where they are intact and of one type (when
+// lanes is set), one by one otherwise.
+void pass(const Model& m, State& s, bool lanes) {
+  const RingNets& rn = m.rings;
+  const int n = rn.size();
+  RingNetState& st = s.ring;
+  Pass p{rn, st, s, s.x.data(), s.f.data(), m.has(kPlasticity), m.has(kRupture), 0.0,
+         st.peak_all, st.peak_phase, st.peak_ring};
+  const uint8_t* broken = st.broken.data();
+  const int* type = rn.type.data();
+  int r = 0;
+  if (lanes)
+    for (; r + kLanes <= n; r += kLanes) {
+      bool group = true;
+      for (int j = 0; j < kLanes; ++j) group &= !broken[r + j] && type[r + j] == type[r];
+      if (group) {
+        ring_lanes(p, r);
+        continue;
+      }
+      for (int j = 0; j < kLanes; ++j)
+        if (!broken[r + j]) ring_one(p, r + j);
+    }
+  for (; r < n; ++r)
+    if (!broken[r]) ring_one(p, r);
+  st.peak_all = p.peak_all;
+  st.peak_phase = p.peak_phase;
+  st.peak_ring = p.peak_ring;
+  s.energy.net_plastic += p.work;
+}
+
+}  // namespace
+
+// Hot loop.
+void forces(const Model& m, State& s) { pass(m, s, true); }
+
+void forces_ring_by_ring(const Model& m, State& s) { pass(m, s, false); }
 
 void energy(const Model& m, const State& s, Ledger& led) {
   const RingNets& rn = m.rings;

@@ -21,6 +21,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <functional>
 #include <numbers>
 #include <queue>
@@ -768,6 +769,62 @@ TEST(RingNetDynamics, EnergyBalanceWithPlasticityAndRupture) {
   EXPECT_LT(fine, 5e-3);
   // At the reference step too.
   EXPECT_LT(dynamic_panel_balance(1e-5), 5e-3);
+}
+
+// The same bits, double by double (a NaN equals itself here; -0 differs from +0).
+template <class T>
+bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
+}
+
+TEST(RingNetDynamics, LanesMatchRingByRing) {
+  // forces() takes rings two at a time in SIMD lanes; it must give the ring-by-ring result
+  // bit for bit, through yielding, rupture and the groups that fall back (a broken ring,
+  // the odd ring at the end). A 5 x 5 panel (25 rings) thrown down at 100 m/s from its
+  // top border, every step compared over 40 ms.
+  std::string text = R"([solver]
+dt = 1e-5
+gravity = [0.0, 0.0, -9.81]
+[[ring_net]]
+name = "net"
+type = "R275"
+rows = 5
+rings_per_row = 5
+origin = [0.0, 0.0, 0.0]
+u = [1.0, 0.0, 0.0]
+v = [0.0, 0.0, 1.0]
+)";
+  const Model probe = model_of(text + "[[phase]]\nname = \"p\"\nduration = 1.0\n");
+  for (int q : probe.rings.nets[0].top) text += "[[anchor]]\npoint = \"" + probe.nodes.name[q] + "\"\n";
+  const Model m = model_of(text + "[[phase]]\nname = \"p\"\nduration = 1.0\n");
+  ASSERT_EQ(m.rings.size(), 25);
+  State s = make_state(m);
+  for (int i = 0; i < m.nodes.size(); ++i)
+    if (s.inv_mass[i] > 0) s.v[i] = Vec3(0, 0, -100);
+  compute_forces(m, s);
+  int yield_steps = 0, mismatches = 0;
+  for (int k = 0; k < 4000; ++k) {
+    State a = s, b = s;
+    std::fill(a.f.begin(), a.f.end(), Vec3(1, -2, 3));
+    std::fill(b.f.begin(), b.f.end(), Vec3(1, -2, 3));
+    ring_net::forces(m, a);
+    ring_net::forces_ring_by_ring(m, b);
+    const bool same = same_bits(a.f, b.f) && same_bits(a.ring.plastic, b.ring.plastic) &&
+                      same_bits(a.ring.perimeter, b.ring.perimeter) &&
+                      same_bits(a.ring.tension, b.ring.tension) && same_bits(a.ring.peak, b.ring.peak) &&
+                      same_bits(a.ring.broken, b.ring.broken) && same_bits(a.ring.broken_t, b.ring.broken_t) &&
+                      a.ring.n_broken == b.ring.n_broken && a.ring.peak_ring == b.ring.peak_ring &&
+                      a.ring.peak_all == b.ring.peak_all && a.ring.peak_phase == b.ring.peak_phase &&
+                      std::memcmp(&a.energy.net_plastic, &b.energy.net_plastic, sizeof(double)) == 0;
+    if (!same && ++mismatches < 4) ADD_FAILURE() << "lanes and ring by ring differ at step " << k;
+    yield_steps += !same_bits(a.ring.plastic, s.ring.plastic);
+    step(m, s);
+  }
+  std::printf("[ring_net] lanes vs ring by ring: 4000 steps, %d with yielding, %d rings broken, %d mismatches\n",
+              yield_steps, s.ring.n_broken, mismatches);
+  EXPECT_EQ(mismatches, 0);
+  EXPECT_GT(yield_steps, 100);    // the yielding lanes were exercised
+  EXPECT_GT(s.ring.n_broken, 0);  // and groups with a broken ring
 }
 
 TEST(RingNetDynamics, StableStepBound) {
