@@ -558,121 +558,39 @@ void ring_one(Pass& p, int r) {
   for (int i = 0; i < 4; ++i) p.f[q[i]] += fn[i];
 }
 
-// Rings r0 and r0 + 1 together, one SIMD lane each (SSE2, in every x86-64): the same
-// operations in the same order as ring_one, so forces, plastic elongations and the ledger
-// are bit-identical (tests/unit/test_ring_net.cpp checks it). The laws run on both lanes
-// with their elastic branch; a lane where one yields runs its laws again with ring_one's
-// code. The rings must be intact and of one type.
-#if defined(__SSE2__) && defined(__GNUC__)
-constexpr int kLanes = 2;
-using D2 = double __attribute__((vector_size(16)));  // GCC vector extension, 2 lanes
-inline D2 sqrt2(D2 a) { return __builtin_ia32_sqrtpd(a); }
-inline bool any(decltype(D2{} > D2{}) m) { return (m[0] | m[1]) != 0; }
+// SIMD lanes: the kernel of ring_net_lanes.inc compiled for SSE2 (2 lanes, every x86-64)
+// and AVX (4 lanes, chosen at run time where the CPU has it; no FMA, so the same bits).
+#if defined(__x86_64__) && defined(__GNUC__)
+#define NF_RING_LANES 1
+namespace sse2 {
+constexpr int W = 2;
+using V = double __attribute__((vector_size(16)));
+[[gnu::always_inline]] inline V vsqrt(V a) { return __builtin_ia32_sqrtpd(a); }
+#include "components/ring_net_lanes.inc"
+}  // namespace sse2
 
-void ring_lanes(Pass& p, int r0) {
-  const int* q = &p.rn.node[4 * r0];
-  const Vec3* x = p.x;
-  const RingType& t = p.rn.types[p.rn.type[r0]];
-  D2 px[4], py[4], pz[4];
-  for (int i = 0; i < 4; ++i) {
-    const Vec3 &a = x[q[i]], &b = x[q[4 + i]];
-    px[i] = D2{a.x(), b.x()};
-    py[i] = D2{a.y(), b.y()};
-    pz[i] = D2{a.z(), b.z()};
-  }
-  double* ep0 = &p.st.plastic[7 * r0];
-  const double* l0 = &p.rn.rest[6 * r0];
-  const D2 zero = {0.0, 0.0};
-  D2 dx[6], dy[6], dz[6], len[6], e[6], fk[6];
-  bool yields = false;
-#pragma GCC unroll 6
-  for (int k = 0; k < 6; ++k) {
-    dx[k] = px[kB[k]] - px[kA[k]];
-    dy[k] = py[kB[k]] - py[kA[k]];
-    dz[k] = pz[kB[k]] - pz[kA[k]];
-    len[k] = sqrt2(dx[k] * dx[k] + dy[k] * dy[k] + dz[k] * dz[k]);
-    const RingLaw& l = k < 4 ? t.side : t.diagonal;
-    const D2 ep = {ep0[k], ep0[7 + k]};
-    e[k] = len[k] - D2{l0[k], l0[6 + k]};
-    fk[k] = l.k * (e[k] - ep);
-    if (p.plastic_on) {
-      const D2 xi = fk[k] - l.hp * ep;  // |xi| > fy, NaN never
-      yields |= any(xi > l.fy) || any(-xi > l.fy);
-    }
-  }
-  const D2 per = len[0] + len[1] + len[2] + len[3];
-  const D2 ep6 = {ep0[6], ep0[13]};
-  const D2 ew = per - t.wire_length;
-  const D2 tf = t.perimeter.k * (ew - ep6);
-  D2 tp = tf > 0 ? tf : zero;
-  if (p.plastic_on) yields |= any(tf > 0 && tf - t.perimeter.hp * ep6 > t.perimeter.fy);
+#pragma GCC push_options
+#pragma GCC target("avx")
+namespace avx {
+constexpr int W = 4;
+using V = double __attribute__((vector_size(32)));
+[[gnu::always_inline]] inline V vsqrt(V a) { return __builtin_ia32_sqrtpd256(a); }
+#include "components/ring_net_lanes.inc"
+}  // namespace avx
+#pragma GCC pop_options
 
-  // Yielding lanes: ring_one's laws (which update the plastic elongations), their work
-  // kept per lane so that it joins the ledger in ring order.
-  double inc[kLanes][7];
-  bool lane_yields[kLanes] = {};
-  if (yields) {
-    for (int j = 0; j < kLanes; ++j) {
-      double* ep = ep0 + 7 * j;
-      bool y = tf[j] > 0 && tf[j] - t.perimeter.hp * ep[6] > t.perimeter.fy;
-      for (int k = 0; k < 6; ++k) {
-        const RingLaw& l = k < 4 ? t.side : t.diagonal;
-        y |= std::abs(fk[k][j] - l.hp * ep[k]) > l.fy;
-      }
-      if (!y) continue;
-      lane_yields[j] = true;
-      for (int k = 0; k < 6; ++k) {
-        inc[j][k] = 0;
-        fk[k][j] = bar_law(e[k][j], ep[k], k < 4 ? t.side : t.diagonal, true, inc[j][k]);
-      }
-      inc[j][6] = 0;
-      tp[j] = loop_law(ew[j], ep[6], t.perimeter, true, inc[j][6]);
-    }
-  }
-
-  D2 fx[4] = {zero, zero, zero, zero}, fy[4] = {zero, zero, zero, zero},
-     fz[4] = {zero, zero, zero, zero};
-#pragma GCC unroll 6
-  for (int k = 0; k < 6; ++k) {
-    const D2 sc = (k < 4 ? fk[k] + tp : fk[k]) / len[k];
-    const auto live = len[k] > 0;  // ring_one skips a linkage of no length
-    const D2 ex = live ? sc * dx[k] : zero, ey = live ? sc * dy[k] : zero,
-             ez = live ? sc * dz[k] : zero;
-    fx[kA[k]] += ex, fy[kA[k]] += ey, fz[kA[k]] += ez;
-    fx[kB[k]] -= ex, fy[kB[k]] -= ey, fz[kB[k]] -= ez;
-  }
-  for (int j = 0; j < kLanes; ++j) {
-    if (lane_yields[j])
-      for (int k = 0; k < 7; ++k) p.work += inc[j][k];
-    const double fs[4] = {fk[0][j], fk[1][j], fk[2][j], fk[3][j]};
-    if (!record_ring(p, r0 + j, tp[j], fs)) {
-      const Vec3 fn[4] = {{fx[0][j], fy[0][j], fz[0][j]}, {fx[1][j], fy[1][j], fz[1][j]},
-                          {fx[2][j], fy[2][j], fz[2][j]}, {fx[3][j], fy[3][j], fz[3][j]}};
-      break_ring(p, r0 + j, fn);
-      continue;
-    }
-    // Component by component from the lanes (a Vec3 built from them would go through
-    // memory, a store-forwarding stall per node).
-    for (int i = 0; i < 4; ++i) {
-      double* fi = p.f[q[4 * j + i]].data();
-      fi[0] += fx[i][j];
-      fi[1] += fy[i][j];
-      fi[2] += fz[i][j];
-    }
-  }
-}
-#else
-constexpr int kLanes = 1;
-void ring_lanes(Pass& p, int r0) { ring_one(p, r0); }
+const bool kHaveAvx = __builtin_cpu_supports("avx");
 #endif
+
 
 }  // namespace
 
 namespace {
 
-// One pass over the rings, kLanes at a time where they are intact and of one type (when
-// lanes is set), one by one otherwise.
-void pass(const Model& m, State& s, bool lanes) {
+// One pass over the rings: groups of w through kernel where they are intact and of one
+// type, the others one by one.
+template <int w, void (*kernel)(Pass&, int)>
+void pass(const Model& m, State& s) {
   const RingNets& rn = m.rings;
   const int n = rn.size();
   RingNetState& st = s.ring;
@@ -681,17 +599,16 @@ void pass(const Model& m, State& s, bool lanes) {
   const uint8_t* broken = st.broken.data();
   const int* type = rn.type.data();
   int r = 0;
-  if (lanes)
-    for (; r + kLanes <= n; r += kLanes) {
-      bool group = true;
-      for (int j = 0; j < kLanes; ++j) group &= !broken[r + j] && type[r + j] == type[r];
-      if (group) {
-        ring_lanes(p, r);
-        continue;
-      }
-      for (int j = 0; j < kLanes; ++j)
-        if (!broken[r + j]) ring_one(p, r + j);
+  for (; r + w <= n; r += w) {
+    bool group = true;
+    for (int j = 0; j < w; ++j) group &= !broken[r + j] && type[r + j] == type[r];
+    if (group) {
+      kernel(p, r);
+      continue;
     }
+    for (int j = 0; j < w; ++j)
+      if (!broken[r + j]) ring_one(p, r + j);
+  }
   for (; r < n; ++r)
     if (!broken[r]) ring_one(p, r);
   st.peak_all = p.peak_all;
@@ -702,10 +619,17 @@ void pass(const Model& m, State& s, bool lanes) {
 
 }  // namespace
 
-// Hot loop.
-void forces(const Model& m, State& s) { pass(m, s, true); }
+int forces_lanes(const Model& m, State& s, int lanes) {
+#ifdef NF_RING_LANES
+  if (lanes >= 4 && kHaveAvx) return pass<4, avx::ring_lanes>(m, s), 4;
+  if (lanes >= 2) return pass<2, sse2::ring_lanes>(m, s), 2;
+#endif
+  pass<1, ring_one>(m, s);
+  return 1;
+}
 
-void forces_ring_by_ring(const Model& m, State& s) { pass(m, s, false); }
+// Hot loop: as many lanes as the CPU has.
+void forces(const Model& m, State& s) { forces_lanes(m, s, 4); }
 
 void energy(const Model& m, const State& s, Ledger& led) {
   const RingNets& rn = m.rings;

@@ -778,8 +778,8 @@ bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
 }
 
 TEST(RingNetDynamics, LanesMatchRingByRing) {
-  // forces() takes rings two at a time in SIMD lanes; it must give the ring-by-ring result
-  // bit for bit, through yielding, rupture and the groups that fall back (a broken ring,
+  // forces() takes rings 2 (SSE2) or 4 (AVX) at a time in SIMD lanes; each width must
+  // give the ring-by-ring result bit for bit, through yielding, rupture and the groups that fall back (a broken ring,
   // the odd ring at the end). A 5 x 5 panel (25 rings) thrown down at 100 m/s from its
   // top border, every step compared over 40 ms.
   std::string text = R"([solver]
@@ -802,13 +802,13 @@ v = [0.0, 0.0, 1.0]
   for (int i = 0; i < m.nodes.size(); ++i)
     if (s.inv_mass[i] > 0) s.v[i] = Vec3(0, 0, -100);
   compute_forces(m, s);
-  int yield_steps = 0, mismatches = 0;
-  for (int k = 0; k < 4000; ++k) {
+  int yield_steps = 0, mismatches = 0, widths[5] = {};
+  for (int k = 0; k < 4000; ++k) for (int lanes : {2, 4}) {
     State a = s, b = s;
     std::fill(a.f.begin(), a.f.end(), Vec3(1, -2, 3));
     std::fill(b.f.begin(), b.f.end(), Vec3(1, -2, 3));
-    ring_net::forces(m, a);
-    ring_net::forces_ring_by_ring(m, b);
+    ++widths[ring_net::forces_lanes(m, a, lanes)];
+    EXPECT_EQ(ring_net::forces_lanes(m, b, 1), 1);
     const bool same = same_bits(a.f, b.f) && same_bits(a.ring.plastic, b.ring.plastic) &&
                       same_bits(a.ring.perimeter, b.ring.perimeter) &&
                       same_bits(a.ring.tension, b.ring.tension) && same_bits(a.ring.peak, b.ring.peak) &&
@@ -816,12 +816,17 @@ v = [0.0, 0.0, 1.0]
                       a.ring.n_broken == b.ring.n_broken && a.ring.peak_ring == b.ring.peak_ring &&
                       a.ring.peak_all == b.ring.peak_all && a.ring.peak_phase == b.ring.peak_phase &&
                       std::memcmp(&a.energy.net_plastic, &b.energy.net_plastic, sizeof(double)) == 0;
-    if (!same && ++mismatches < 4) ADD_FAILURE() << "lanes and ring by ring differ at step " << k;
-    yield_steps += !same_bits(a.ring.plastic, s.ring.plastic);
-    step(m, s);
+    if (!same && ++mismatches < 4)
+      ADD_FAILURE() << lanes << " lanes and ring by ring differ at step " << k;
+    if (lanes == 2) {
+      yield_steps += !same_bits(a.ring.plastic, s.ring.plastic);
+      step(m, s);
+    }
   }
-  std::printf("[ring_net] lanes vs ring by ring: 4000 steps, %d with yielding, %d rings broken, %d mismatches\n",
-              yield_steps, s.ring.n_broken, mismatches);
+  std::printf("[ring_net] lanes vs ring by ring: 4000 steps, %d with yielding, %d rings broken, %d mismatches "
+              "(widths used: 2 lanes %d times, 4 lanes %d times)\n",
+              yield_steps, s.ring.n_broken, mismatches, widths[2], widths[4]);
+  EXPECT_EQ(widths[2] + widths[4], 8000);
   EXPECT_EQ(mismatches, 0);
   EXPECT_GT(yield_steps, 100);    // the yielding lanes were exercised
   EXPECT_GT(s.ring.n_broken, 0);  // and groups with a broken ring
