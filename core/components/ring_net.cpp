@@ -72,6 +72,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <numbers>
 
 namespace nf {
@@ -130,7 +131,8 @@ inline double loop_law(double e, double& ep, const RingLaw& l, bool plastic, dou
   return f;
 }
 
-// Elastic energy [J] of one intact ring at positions x.
+// Elastic energy [J] of one intact ring at positions x, plastic elongations ep (kRingStride
+// apart).
 double ring_elastic(const RingNets& rn, int r, const Vec3* x, const double* ep) {
   const RingType& t = rn.types[rn.type[r]];
   const int* q = &rn.node[4 * r];
@@ -139,10 +141,10 @@ double ring_elastic(const RingNets& rn, int r, const Vec3* x, const double* ep) 
     const double len = (x[q[kB[k]]] - x[q[kA[k]]]).norm();
     if (k < 4) per += len;
     const RingLaw& l = k < 4 ? t.side : t.diagonal;
-    const double f = l.k * (len - rn.rest[6 * r + k] - ep[k]);
+    const double f = l.k * (len - rn.rest_of(r, k) - ep[kRingStride * k]);
     e += 0.5 * f * f / l.k;
   }
-  const double tp = t.perimeter.k * (per - t.wire_length - ep[6]);
+  const double tp = t.perimeter.k * (per - t.wire_length - ep[kRingStride * 6]);
   if (tp > 0) e += 0.5 * tp * tp / t.perimeter.k;
   return e;
 }
@@ -410,9 +412,10 @@ void build(Table& root, ModelBuilder& b) {
           rn.node.push_back(q[k]);
           b.m.nodes.mass[q[k]] += rt.mass / 4;
         }
-        for (int k = 0; k < 6; ++k)
-          rn.rest.push_back((b.m.nodes.x0[q[kB[k]]] - b.m.nodes.x0[q[kA[k]]]).norm());
         rn.type.push_back(ti);
+        rn.rest.resize(linkage_size(rn.size(), 6), 0.0);
+        for (int k = 0; k < 6; ++k)
+          rn.rest[linkage_at(rn.size() - 1, k, 6)] = (b.m.nodes.x0[q[kB[k]]] - b.m.nodes.x0[q[kA[k]]]).norm();
         rn.net.push_back(net_index);
       }
 
@@ -462,7 +465,7 @@ int count(const Model& m) { return m.rings.size(); }
 void init_state(const Model& m, State& s) {
   const int n = m.rings.size();
   RingNetState& st = s.ring;
-  st.plastic.assign(7 * static_cast<size_t>(n), 0.0);
+  st.plastic.assign(linkage_size(n, 7), 0.0);
   st.perimeter.assign(n, 0.0);
   st.tension.assign(n, 0.0);
   st.peak.assign(n, 0.0);
@@ -517,7 +520,7 @@ void break_ring(Pass& p, int r, const Vec3 fn[4]) {
   st.broken[r] = 1;
   st.broken_t[r] = s.t;
   ++st.n_broken;
-  double released = ring_elastic(p.rn, r, p.x, &st.plastic[7 * r]);
+  double released = ring_elastic(p.rn, r, p.x, &st.plastic[linkage_at(r, 0, 7)]);
   for (int i = 0; i < 4; ++i) {
     const double w = s.inv_mass[q[i]];
     if (w > 0) released += 0.5 * s.dt * s.v[q[i]].dot(fn[i]) + 0.125 * s.dt * s.dt * w * fn[i].squaredNorm();
@@ -534,18 +537,19 @@ void ring_one(Pass& p, int r) {
   Vec3 d[6];
   double len[6], fk[6];
   const RingType& t = p.rn.types[p.rn.type[r]];
-  double* ep = &p.st.plastic[7 * r];
-  const double* l0 = &p.rn.rest[6 * r];
+  double* ep = &p.st.plastic[linkage_at(r, 0, 7)];  // kRingStride apart
+  const double* l0 = &p.rn.rest[linkage_at(r, 0, 6)];
   // Unrolled, so that kA / kB fold to constants and fn stays in registers (a rolled loop
   // accumulates through memory: store-to-load chains, a third of the kernel's time).
 #pragma GCC unroll 6
   for (int k = 0; k < 6; ++k) {
     d[k] = pt[kB[k]] - pt[kA[k]];
     len[k] = d[k].norm();
-    fk[k] = bar_law(len[k] - l0[k], ep[k], k < 4 ? t.side : t.diagonal, p.plastic_on, p.work);
+    fk[k] = bar_law(len[k] - l0[kRingStride * k], ep[kRingStride * k], k < 4 ? t.side : t.diagonal,
+                    p.plastic_on, p.work);
   }
   const double per = len[0] + len[1] + len[2] + len[3];
-  const double tp = loop_law(per - t.wire_length, ep[6], t.perimeter, p.plastic_on, p.work);
+  const double tp = loop_law(per - t.wire_length, ep[kRingStride * 6], t.perimeter, p.plastic_on, p.work);
   Vec3 fn[4] = {Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
 #pragma GCC unroll 6
   for (int k = 0; k < 6; ++k) {
@@ -558,24 +562,131 @@ void ring_one(Pass& p, int r) {
   for (int i = 0; i < 4; ++i) p.f[q[i]] += fn[i];
 }
 
-// SIMD lanes: the kernel of ring_net_lanes.inc compiled for SSE2 (2 lanes, every x86-64)
-// and AVX (4 lanes, chosen at run time where the CPU has it; no FMA, so the same bits).
+// Rings r0 .. r0 + 3 together, one AVX lane each (4 doubles; compiled for AVX, run where the
+// CPU has it, chosen at run time): the same operations in the same order as ring_one (no
+// FMA), so forces, plastic elongations and the ledger are bit-identical
+// (tests/unit/ring_net_test.cpp, RingNetDynamics.LanesMatchRingByRing). The laws run on all
+// lanes with their elastic branch; a lane where one yields runs its laws again with
+// ring_one's code. The rings must be intact and of one type. (Two SSE2 lanes were tried:
+// no faster than ring by ring, the gathers eat the gain; limit_bench BM_RingKernel.)
 #if defined(__x86_64__) && defined(__GNUC__)
 #define NF_RING_LANES 1
-namespace sse2 {
-constexpr int W = 2;
-using V = double __attribute__((vector_size(16)));
-[[gnu::always_inline]] inline V vsqrt(V a) { return __builtin_ia32_sqrtpd(a); }
-#include "components/ring_net_lanes.inc"
-}  // namespace sse2
-
 #pragma GCC push_options
 #pragma GCC target("avx")
 namespace avx {
 constexpr int W = 4;
-using V = double __attribute__((vector_size(32)));
+static_assert(W == kRingStride);
+using V = double __attribute__((vector_size(32)));  // GCC vector extension
 [[gnu::always_inline]] inline V vsqrt(V a) { return __builtin_ia32_sqrtpd256(a); }
-#include "components/ring_net_lanes.inc"
+// Bit j set where lane j of a comparison's mask is.
+[[gnu::always_inline]] inline int lanes_set(V mask) { return __builtin_ia32_movmskpd256(mask); }
+
+// The W values from a (a vector load, unaligned).
+[[gnu::always_inline]] inline V load(const double* a) {
+  V v;
+  std::memcpy(&v, a, sizeof v);
+  return v;
+}
+
+// A vector of the W values f(0) .. f(W - 1).
+template <class F>
+[[gnu::always_inline]] inline V lanes(F f) {
+  return V{f(0), f(1), f(2), f(3)};
+}
+
+void ring_lanes(Pass& p, int r0) {
+  const int* q = &p.rn.node[4 * r0];
+  const Vec3* x = p.x;
+  const RingType& t = p.rn.types[p.rn.type[r0]];
+  V px[4], py[4], pz[4];
+  for (int i = 0; i < 4; ++i) {
+    px[i] = lanes([&](int j) { return x[q[4 * j + i]].x(); });
+    py[i] = lanes([&](int j) { return x[q[4 * j + i]].y(); });
+    pz[i] = lanes([&](int j) { return x[q[4 * j + i]].z(); });
+  }
+  // Linkage k of the W rings: W consecutive values (r0 is a multiple of W = kRingStride),
+  // one vector load.
+  double* ep0 = &p.st.plastic[linkage_at(r0, 0, 7)];
+  const double* l0 = &p.rn.rest[linkage_at(r0, 0, 6)];
+
+  const V zero = lanes([](int) { return 0.0; });
+  V dx[6], dy[6], dz[6], len[6], e[6], fk[6];
+  using M = decltype(V{} > V{});  // comparison masks: all bits set in a true lane
+  M yields = M{} != M{};          // the lanes where a law yields
+  M degenerate = yields;          // the lanes with a linkage of no (or no finite) length
+#pragma GCC unroll 6
+  for (int k = 0; k < 6; ++k) {
+    dx[k] = px[kB[k]] - px[kA[k]];
+    dy[k] = py[kB[k]] - py[kA[k]];
+    dz[k] = pz[kB[k]] - pz[kA[k]];
+    len[k] = vsqrt(dx[k] * dx[k] + dy[k] * dy[k] + dz[k] * dz[k]);
+    degenerate |= ~(len[k] > 0);
+    const RingLaw& l = k < 4 ? t.side : t.diagonal;
+    const V ep = load(ep0 + kRingStride * k);
+    e[k] = len[k] - load(l0 + kRingStride * k);
+    fk[k] = l.k * (e[k] - ep);
+    if (p.plastic_on) {
+      const V xi = fk[k] - l.hp * ep;  // |xi| > fy, NaN never
+      yields |= (xi > l.fy) | (-xi > l.fy);
+    }
+  }
+  // ring_one skips a linkage of no length: such a group (never seen in a run) is left to it.
+  if (lanes_set(reinterpret_cast<V>(degenerate))) {
+    for (int j = 0; j < W; ++j) ring_one(p, r0 + j);
+    return;
+  }
+  const V per = len[0] + len[1] + len[2] + len[3];
+  const V ep6 = load(ep0 + kRingStride * 6);
+  const V ew = per - t.wire_length;
+  const V tf = t.perimeter.k * (ew - ep6);
+  V tp = tf > 0 ? tf : zero;
+  if (p.plastic_on) yields |= (tf > 0) & (tf - t.perimeter.hp * ep6 > t.perimeter.fy);
+
+  // Yielding lanes: ring_one's laws (which update the plastic elongations), their work
+  // kept per lane so that it joins the ledger in ring order.
+  double inc[W][7];
+  const int yielding = lanes_set(reinterpret_cast<V>(yields));
+  if (yielding) {
+    for (int j = 0; j < W; ++j) {
+      if (!(yielding >> j & 1)) continue;
+      double* ep = ep0 + j;  // kRingStride apart
+      for (int k = 0; k < 6; ++k) {
+        inc[j][k] = 0;
+        fk[k][j] = bar_law(e[k][j], ep[kRingStride * k], k < 4 ? t.side : t.diagonal, true, inc[j][k]);
+      }
+      inc[j][6] = 0;
+      tp[j] = loop_law(ew[j], ep[kRingStride * 6], t.perimeter, true, inc[j][6]);
+    }
+  }
+
+  V fx[4] = {zero, zero, zero, zero}, fy[4] = {zero, zero, zero, zero}, fz[4] = {zero, zero, zero, zero};
+#pragma GCC unroll 6
+  for (int k = 0; k < 6; ++k) {
+    const V sc = (k < 4 ? fk[k] + tp : fk[k]) / len[k];
+    const V ex = sc * dx[k], ey = sc * dy[k], ez = sc * dz[k];
+    fx[kA[k]] += ex, fy[kA[k]] += ey, fz[kA[k]] += ez;
+    fx[kB[k]] -= ex, fy[kB[k]] -= ey, fz[kB[k]] -= ez;
+  }
+  for (int j = 0; j < W; ++j) {
+    if (yielding >> j & 1)
+      for (int k = 0; k < 7; ++k) p.work += inc[j][k];
+    const double fs[4] = {fk[0][j], fk[1][j], fk[2][j], fk[3][j]};
+    if (!record_ring(p, r0 + j, tp[j], fs)) {
+      const Vec3 fn[4] = {{fx[0][j], fy[0][j], fz[0][j]}, {fx[1][j], fy[1][j], fz[1][j]},
+                          {fx[2][j], fy[2][j], fz[2][j]}, {fx[3][j], fy[3][j], fz[3][j]}};
+      break_ring(p, r0 + j, fn);
+      continue;
+    }
+    // Component by component from the lanes (a Vec3 built from them would go through
+    // memory, a store-forwarding stall per node).
+    for (int i = 0; i < 4; ++i) {
+      double* fi = p.f[q[4 * j + i]].data();
+      fi[0] += fx[i][j];
+      fi[1] += fy[i][j];
+      fi[2] += fz[i][j];
+    }
+  }
+}
 }  // namespace avx
 #pragma GCC pop_options
 
@@ -622,7 +733,6 @@ void pass(const Model& m, State& s) {
 int forces_lanes(const Model& m, State& s, int lanes) {
 #ifdef NF_RING_LANES
   if (lanes >= 4 && kHaveAvx) return pass<4, avx::ring_lanes>(m, s), 4;
-  if (lanes >= 2) return pass<2, sse2::ring_lanes>(m, s), 2;
 #endif
   pass<1, ring_one>(m, s);
   return 1;
@@ -635,7 +745,7 @@ void energy(const Model& m, const State& s, Ledger& led) {
   const RingNets& rn = m.rings;
   double e = 0;
   for (int r = 0; r < rn.size(); ++r)
-    if (!s.ring.broken[r]) e += ring_elastic(rn, r, s.x.data(), s.ring.plastic.data() + 7 * r);
+    if (!s.ring.broken[r]) e += ring_elastic(rn, r, s.x.data(), s.ring.plastic.data() + linkage_at(r, 0, 7));
   led.elastic += e;
 }
 

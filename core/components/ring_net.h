@@ -21,9 +21,8 @@ void build(Table& root, ModelBuilder& b);  // [[ring_type]], [[ring_net]]
 int count(const Model& m);
 void init_state(const Model& m, State& s);
 void forces(const Model& m, State& s);
-// forces() with at most `lanes` rings per SIMD group (1: ring by ring, the reference;
-// 2: SSE2; 4: AVX where the CPU has it); returns the width used. Every width gives the
-// same bits (tested).
+// forces() with at most `lanes` rings per SIMD group (1: ring by ring, the reference; 4:
+// AVX where the CPU has it); returns the width used. Both give the same bits (tested).
 int forces_lanes(const Model& m, State& s, int lanes);
 void stiffness(const Model& m, const std::vector<double>& inv_mass, std::vector<double>& omega2, const State* s);
 std::string stiffest_at(const Model& m, int node);

@@ -64,19 +64,34 @@ struct RingNetInfo {
   int ring_at(int row, int col) const { return first_ring + row * rings_per_row + col; }
 };
 
+// Per-linkage arrays (rest lengths: K = 6 per ring, plastic elongations: K = 7) are stored
+// by groups of 4 rings, linkage-major within a group, so that linkage k of 4 (or 2)
+// consecutive rings is one vector load for the SIMD kernel: value k of ring r is at
+// linkage_at(r, k, K), and those of one ring are kRingStride apart. Sized for whole groups.
+constexpr int kRingStride = 4;
+inline size_t linkage_at(int r, int k, int K) {
+  return static_cast<size_t>(r / kRingStride) * kRingStride * K + kRingStride * k + r % kRingStride;
+}
+inline size_t linkage_size(int n_ring, int K) {
+  return static_cast<size_t>((n_ring + kRingStride - 1) / kRingStride) * kRingStride * K;
+}
+
 struct RingNets {
   std::vector<RingType> types;    // scene [[ring_type]] tables and the built-ins used
   std::vector<RingNetInfo> nets;  // cold
   // Hot, per ring:
   std::vector<int> node;          // (4 n_ring) SW, SE, NE, NW
   std::vector<int> type;          // (n_ring) index in types
-  std::vector<double> rest;       // (6 n_ring) [m] rest lengths of sides 0-3, diagonals 4-5
+  std::vector<double> rest;       // (6 n_ring, by groups: linkage_at) [m] rest lengths of
+                                  //   sides 0-3, diagonals 4-5
   std::vector<int> net;           // (n_ring) owning net (cold use)
   int size() const { return static_cast<int>(type.size()); }
+  double rest_of(int r, int k) const { return rest[linkage_at(r, k, 6)]; }  // [m]
 };
 
 struct RingNetState {
-  std::vector<double> plastic;    // (7 n_ring) [m] plastic elongation of linkages 0..6
+  std::vector<double> plastic;    // (7 n_ring, by groups: linkage_at) [m] plastic elongation
+                                  //   of linkages 0..6
   std::vector<double> perimeter;  // (n_ring) [N] perimeter (wire) tension, last evaluation:
                                   //   the quantity checked against the ultimate
   std::vector<double> tension;    // (n_ring) [N] strand tension: perimeter + largest side
@@ -88,6 +103,7 @@ struct RingNetState {
   double peak_phase = 0;          // [N] the same since the runner last reset it (per phase)
   int peak_ring = -1;             // ring where it occurred
   int n_broken = 0;               // rings ruptured so far
+  double plastic_of(int r, int k) const { return plastic[linkage_at(r, k, 7)]; }  // [m]
 };
 
 namespace ring_net {

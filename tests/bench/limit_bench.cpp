@@ -14,6 +14,7 @@
 #include <cmath>
 #include <vector>
 
+#include "components/ring_net.h"
 #include "model/builder.h"
 #include "model/state.h"
 #include "procedures/runner.h"
@@ -79,17 +80,46 @@ struct OpCounts {
   double device = 40;        // elastoplastic bar with stroke logic
 };
 
+// Barrier A into the impact: a short equilibrium (the state need not be settled to time a
+// step; at the scene's dt, 30,000 steps), then 0.08 s of the launch, when the block is deep
+// in the net and the cables slide. Built once, shared by the benchmarks.
+struct IntoImpact {
+  nf::Model m = nf::load_model(NETFALL_SOURCE_DIR "/templates/scenes/barrier_a.toml",
+                               {"phase.0.duration=0.3", "phase.0.residual_tol=0", "phase.0.step_ratio=0"});
+  nf::State s;
+  IntoImpact() {
+    nf::RunOptions o;
+    o.max_steps = 30000 + 8000;
+    s = nf::run(m, o).state;
+    for (int i = 0; i < 100; ++i) nf::step(m, s);
+  }
+};
+const IntoImpact& into_impact() {
+  static const IntoImpact a;
+  return a;
+}
+
+// The ring kernel alone on that state, at most range(0) rings per SIMD group (1: ring by
+// ring; 4: AVX where the CPU has it): both give the same bits, this is what each costs.
+void BM_RingKernel(benchmark::State& st) {
+  const IntoImpact& a = into_impact();
+  nf::State s = a.s;
+  int used = 0;
+  for (auto _ : st) {
+    used = nf::ring_net::forces_lanes(a.m, s, static_cast<int>(st.range(0)));
+    benchmark::ClobberMemory();
+  }
+  st.counters["lanes_used"] = used;
+  // [s] per ring, printed with an SI prefix (n: ns)
+  st.counters["s_per_ring"] = benchmark::Counter(static_cast<double>(st.iterations()) * a.m.rings.size(),
+                                                 benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_RingKernel)->Arg(1)->Arg(4)->Unit(benchmark::kMicrosecond)->MinTime(1.0);
+
 void BM_BarrierAImpactStep(benchmark::State& st) {
-  // Into the impact: a short equilibrium (the state need not be settled to time a step;
-  // at the scene's dt, 30,000 steps), then 0.08 s of the launch, when the block is deep in
-  // the net and the cables slide.
-  const nf::Model m = nf::load_model(NETFALL_SOURCE_DIR "/templates/scenes/barrier_a.toml",
-                                     {"phase.0.duration=0.3", "phase.0.residual_tol=0", "phase.0.step_ratio=0"});
-  nf::RunOptions o;
-  o.max_steps = 30000 + 8000;
-  nf::RunResult r = nf::run(m, o);
-  nf::State& s = r.state;
-  for (int i = 0; i < 100; ++i) nf::step(m, s);
+  const IntoImpact& a = into_impact();
+  const nf::Model& m = a.m;
+  nf::State s = a.s;
   const int contacts = s.n_contacts;  // the block is deep in the net here
   int listed = 0;                      // candidate primitives the contact stage tests
   for (int b = 0; b < m.bodies.size(); ++b)

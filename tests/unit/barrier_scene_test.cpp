@@ -484,8 +484,8 @@ height = 0.7
   EXPECT_NEAR((x0(3, 2) - Vec3(1.0 + gap + 3 * p, 2.0, 0.45)).norm(), 0, 1e-12);
   // Rest lengths from the compressed (rectangular) start: the side across the rows is
   // height / rows, along the rows D / sqrt(2); the perimeter stays slack.
-  EXPECT_NEAR(m.rings.rest[0], p, 1e-12);            // SW-SE
-  EXPECT_NEAR(m.rings.rest[1], 0.7 / 4, 1e-12);      // SE-NE
+  EXPECT_NEAR(m.rings.rest_of(0, 0), p, 1e-12);          // SW-SE
+  EXPECT_NEAR(m.rings.rest_of(0, 1), 0.7 / 4, 1e-12);    // SE-NE
 
   // An explicit side gap; a tilted first post sets v (u stays normal to it).
   const Model t = build(R"(

@@ -311,7 +311,7 @@ TEST(RingNetBuild, ModuleOfBarrierA) {
   EXPECT_NEAR(m.nodes.mass[net.bottom[0]], ring_mass / 4, 1e-15);
   EXPECT_NEAR(m.nodes.mass[rn.node[4 * net.ring_at(4, 6) + 2]], ring_mass / 2, 1e-15);
   // Rest lengths: sides D/sqrt(2), diagonals D.
-  for (int k = 0; k < 6; ++k) EXPECT_NEAR(rn.rest[6 * r0 + k], k < 4 ? p : D, 1e-12);
+  for (int k = 0; k < 6; ++k) EXPECT_NEAR(rn.rest_of(r0, k), k < 4 ? p : D, 1e-12);
   std::printf("[ring_net] barrier A module: %d rings, %d nodes, %.3f x %.3f m, %.2f kg\n", rn.size(),
               m.nodes.size(), umax, vmax, mass);
 }
@@ -555,7 +555,7 @@ TEST(RingNetSingle, TwoPointResidualDeformation) {
   EXPECT_GT(u_res / u_max, 0.95);
   EXPECT_EQ(rig.s.ring.perimeter[0], 0);  // slack again
   double ep = 0;
-  for (int k = 0; k < 6; ++k) ep += std::abs(rig.s.ring.plastic[k]);
+  for (int k = 0; k < 6; ++k) ep += std::abs(rig.s.ring.plastic_of(0, k));
   EXPECT_GT(ep, 0.1 * D);
   EXPECT_GT(rig.s.energy.net_plastic, 0);
 
@@ -778,8 +778,8 @@ bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
 }
 
 TEST(RingNetDynamics, LanesMatchRingByRing) {
-  // forces() takes rings 2 (SSE2) or 4 (AVX) at a time in SIMD lanes; each width must
-  // give the ring-by-ring result bit for bit, through yielding, rupture and the groups that fall back (a broken ring,
+  // forces() takes rings 4 at a time in AVX lanes (where the CPU has AVX); it must give
+  // the ring-by-ring result bit for bit, through yielding, rupture and the groups that fall back (a broken ring,
   // the odd ring at the end). A 5 x 5 panel (25 rings) thrown down at 100 m/s from its
   // top border, every step compared over 40 ms.
   std::string text = R"([solver]
@@ -803,11 +803,11 @@ v = [0.0, 0.0, 1.0]
     if (s.inv_mass[i] > 0) s.v[i] = Vec3(0, 0, -100);
   compute_forces(m, s);
   int yield_steps = 0, mismatches = 0, widths[5] = {};
-  for (int k = 0; k < 4000; ++k) for (int lanes : {2, 4}) {
+  for (int k = 0; k < 4000; ++k) {
     State a = s, b = s;
     std::fill(a.f.begin(), a.f.end(), Vec3(1, -2, 3));
     std::fill(b.f.begin(), b.f.end(), Vec3(1, -2, 3));
-    ++widths[ring_net::forces_lanes(m, a, lanes)];
+    ++widths[ring_net::forces_lanes(m, a, 4)];
     EXPECT_EQ(ring_net::forces_lanes(m, b, 1), 1);
     const bool same = same_bits(a.f, b.f) && same_bits(a.ring.plastic, b.ring.plastic) &&
                       same_bits(a.ring.perimeter, b.ring.perimeter) &&
@@ -816,17 +816,14 @@ v = [0.0, 0.0, 1.0]
                       a.ring.n_broken == b.ring.n_broken && a.ring.peak_ring == b.ring.peak_ring &&
                       a.ring.peak_all == b.ring.peak_all && a.ring.peak_phase == b.ring.peak_phase &&
                       std::memcmp(&a.energy.net_plastic, &b.energy.net_plastic, sizeof(double)) == 0;
-    if (!same && ++mismatches < 4)
-      ADD_FAILURE() << lanes << " lanes and ring by ring differ at step " << k;
-    if (lanes == 2) {
-      yield_steps += !same_bits(a.ring.plastic, s.ring.plastic);
-      step(m, s);
-    }
+    if (!same && ++mismatches < 4) ADD_FAILURE() << "lanes and ring by ring differ at step " << k;
+    yield_steps += !same_bits(a.ring.plastic, s.ring.plastic);
+    step(m, s);
   }
   std::printf("[ring_net] lanes vs ring by ring: 4000 steps, %d with yielding, %d rings broken, %d mismatches "
-              "(widths used: 2 lanes %d times, 4 lanes %d times)\n",
-              yield_steps, s.ring.n_broken, mismatches, widths[2], widths[4]);
-  EXPECT_EQ(widths[2] + widths[4], 8000);
+              "(4 lanes used %d times, ring by ring %d)\n",
+              yield_steps, s.ring.n_broken, mismatches, widths[4], widths[1]);
+  if (widths[4] == 0) GTEST_SKIP() << "no AVX on this CPU: only ring by ring runs here";
   EXPECT_EQ(mismatches, 0);
   EXPECT_GT(yield_steps, 100);    // the yielding lanes were exercised
   EXPECT_GT(s.ring.n_broken, 0);  // and groups with a broken ring
