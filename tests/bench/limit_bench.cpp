@@ -8,6 +8,9 @@
 //     at the measured throughput. The working set (about 1 MB) sits in cache, so the floor
 //     is arithmetic, not bandwidth; the gap between the step and the floor is what
 //     branches, indirect loads, square roots, divisions and transcendental calls cost.
+//     The floor counts scalar operations: the ring kernel, in AVX lanes where the CPU has
+//     them, does four rings per instruction and can beat its share of it.
+// BM_RingKernel times the ring kernel alone, ring by ring and in lanes (the same bits).
 #include <benchmark/benchmark.h>
 
 #include <chrono>
