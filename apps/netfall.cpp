@@ -138,12 +138,14 @@ int main(int argc, char** argv) {
   CLI::App* study = app.add_subcommand("study", "numerical studies of a scene");
   study->require_subcommand(1);
   CLI::App* accuracy = study->add_subcommand("accuracy", "error against wall time over time step, mass scaling, "
-                                                         "sliding tolerance and ring law settings");
+                                                         "sliding tolerance and ring law settings, and the "
+                                                         "round-off floor");
   accuracy->add_option("scene", scene, "scene file (TOML)")->required();
   accuracy->add_option("--out", out, "study folder (default: runs/<scene>_accuracy)");
   accuracy->add_option("--set", sets, "override a scene value for every setting (repeatable)");
   accuracy->add_option("--only", only, "run only this group besides the reference (repeatable): dt, "
-                                       "\"mass scaling\", \"sliding solver\", \"ring law\"");
+                                       "\"mass scaling\", \"sliding solver\", \"ring law\", "
+                                       "round-off");
   accuracy->add_flag("--force", force, "overwrite an existing study folder");
   accuracy->add_flag("--quiet", quiet, "no progress output");
   bool recompute = false;

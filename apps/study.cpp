@@ -46,7 +46,7 @@ int cmd_study_accuracy(const std::string& scene, std::string out, const std::vec
         if (settings[i].group == g) kept.push_back(settings[i]);
     if (kept.size() == 1) {
       std::fprintf(stderr, "netfall study accuracy: --only names no group of the sweep (dt, \"mass scaling\", "
-                           "\"sliding solver\", \"ring law\")\n");
+                           "\"sliding solver\", \"ring law\", round-off)\n");
       return 2;
     }
     settings = kept;

@@ -203,6 +203,10 @@ struct Model {
   uint32_t effects = 0;        // Effect bits with work in this scene
   // Stops a run when the energy balance error exceeds this share of the reference energy.
   double instability_energy_rel = 0.25;  // [-]
+  // [m] [solver] perturbation: every free node starts this far (per coordinate, a fixed
+  // pseudo-random sign and size in [-1, 1] of it) from its built position; 0: none. For
+  // measuring how far a change at round-off carries (the accuracy study's noise floor).
+  double perturbation = 0;
   MassScaling mass_scaling;
 
   Nodes nodes;

@@ -1,5 +1,7 @@
 #include "model/state.h"
 
+#include <cstdint>
+
 #include "components/registry.h"
 
 namespace nf {
@@ -14,6 +16,20 @@ State make_state(const Model& m) {
   s.inv_mass.resize(nn);
   for (int i = 0; i < nn; ++i) s.inv_mass[i] = m.nodes.mass[i] > 0 ? 1.0 / m.nodes.mass[i] : 0;
   for (int a = 0; a < m.anchors.size(); ++a) s.inv_mass[m.anchors.node[a]] = 0;
+  if (m.perturbation > 0)
+    for (int i = 0; i < nn; ++i) {
+      if (!(s.inv_mass[i] > 0)) continue;
+      uint64_t h = 0x9e3779b97f4a7c15ull * static_cast<uint64_t>(i + 1);  // splitmix64 of i
+      for (int c = 0; c < 3; ++c) {
+        h += 0x9e3779b97f4a7c15ull;
+        uint64_t z = h;
+        z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+        z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+        z ^= z >> 31;
+        const double u = static_cast<double>(z >> 11) * 0x1p-53;  // [0, 1)
+        s.x[i][c] += m.perturbation * (2 * u - 1);
+      }
+    }
 
   s.bx = m.bodies.x0;
   s.bv = m.bodies.v0;

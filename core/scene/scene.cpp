@@ -25,6 +25,7 @@ SolverOptions read_solver(Table& root, ModelBuilder& b) {
   // [-] capstan residual accepted by the sliding-cable solve, relative to the cable's peak
   // tension (the solve is exact to round-off at the default).
   b.m.sliding.tolerance = s.number("sliding_tolerance", 1e-10, Range::closed(0, 0.1));
+  b.m.perturbation = s.number("perturbation", 0, Range::closed(0, 1e-3));  // [m]
   s.finish();
 
   Table out = root.table("output");

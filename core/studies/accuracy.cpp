@@ -67,6 +67,9 @@ std::vector<Setting> default_settings(double dt, double dt_crit, bool has_slidin
     for (double tol : {1e-6, 1e-3})
       v.push_back({"sliding solver", "tol " + num(tol), {"solver.sliding_tolerance=" + num(tol)}});
   if (has_plasticity) v.push_back({"ring law", "elastic rings", {"effects.plasticity=false"}});
+  // The scene's step again, every free node moved by up to 1e-12 m: how far a change at
+  // round-off carries, the floor under every other row's error.
+  v.push_back({"round-off", "dt, nodes moved 1e-12 m", {"solver.perturbation=1e-12"}});
   return v;
 }
 

@@ -31,7 +31,7 @@ TEST(AccuracyStudy, DefaultSweepRunsFromATenthOfTheStepToTheCriticalOne) {
   ASSERT_GE(v.size(), 10u);
   EXPECT_EQ(v[0].group, "dt");
   EXPECT_TRUE(has_set(v[0], "solver.dt=", dt / 10)) << "the reference is a tenth of the scene's step";
-  int steps = 0, scaled = 0, sliding = 0, rings = 0;
+  int steps = 0, scaled = 0, sliding = 0, rings = 0, roundoff = 0;
   for (const auto& s : v) {
     if (s.group == "dt") {
       ++steps;
@@ -44,14 +44,20 @@ TEST(AccuracyStudy, DefaultSweepRunsFromATenthOfTheStepToTheCriticalOne) {
     }
     sliding += s.group == "sliding solver";
     rings += s.group == "ring law";
+    if (s.group == "round-off") {  // the scene's step, nodes moved at round-off scale
+      ++roundoff;
+      EXPECT_TRUE(has_set(s, "solver.perturbation=", 1e-12));
+      for (const std::string& x : s.sets) EXPECT_NE(x.rfind("solver.dt=", 0), 0u) << x;
+    }
   }
   EXPECT_GE(steps, 6);  // dt/10, dt/4, dt/2, dt, 2 dt, 3 dt, 0.9 dt_crit
   EXPECT_EQ(scaled, 2);
   EXPECT_EQ(sliding, 2);
   EXPECT_EQ(rings, 1);
+  EXPECT_EQ(roundoff, 1);
   // A scene without sliding cables or plasticity gets no setting for them.
   for (const auto& s : nf::study::default_settings(dt, crit, false, false))
-    EXPECT_TRUE(s.group == "dt" || s.group == "mass scaling") << s.group;
+    EXPECT_TRUE(s.group == "dt" || s.group == "mass scaling" || s.group == "round-off") << s.group;
 }
 
 Outcome row(const std::string& label, double wall, double elong, double height, double s1, double s2, double d1,

@@ -163,5 +163,48 @@ step_ratio = )" + std::string(ratio) + "\n";
     EXPECT_LT(std::abs(r->summary["energy"]["balance_error_rel"].get<double>()), 1e-4);
 }
 
+// [solver] perturbation moves every free node's start by a fixed pseudo-random amount of
+// at most that much per coordinate, the same at every make_state; anchored nodes stay.
+TEST(Runner, PerturbationMovesFreeNodesOnly) {
+  const std::string text = R"([solver]
+dt = 1e-5
+gravity = [0.0, 0.0, -9.81]
+)" + test::anchored_cable("[0.0, 0.0, 0.0]", "[2.0, 0.0, 0.0]", 8, 0.012) + R"(
+[[phase]]
+name = "p"
+type = "equilibrium"
+duration = 0.1
+)";
+  const Model m0 = build(text);
+  std::string moved = text;
+  moved.replace(moved.find("dt = 1e-5\n"), 10, "dt = 1e-5\nperturbation = 1e-6\n");
+  const Model m1 = build(moved);
+  EXPECT_EQ(m1.perturbation, 1e-6);
+  const State s0 = make_state(m0), s1 = make_state(m1), s1b = make_state(m1);
+  int free = 0, shifted = 0;
+  for (int i = 0; i < m0.nodes.size(); ++i) {
+    const Vec3 d = s1.x[i] - s0.x[i];
+    EXPECT_EQ(s1.x[i], s1b.x[i]) << m0.nodes.name[i];  // deterministic
+    if (s1.inv_mass[i] == 0) {
+      EXPECT_EQ(d.norm(), 0.0) << m0.nodes.name[i];
+      continue;
+    }
+    ++free;
+    EXPECT_LE(d.cwiseAbs().maxCoeff(), 1e-6) << m0.nodes.name[i];
+    shifted += d.cwiseAbs().minCoeff() > 1e-9;
+  }
+  EXPECT_GT(free, 4);
+  EXPECT_EQ(shifted, free);  // every coordinate of every free node moved
+  // Out of range: a clear message naming the key.
+  std::string bad = text;
+  bad.replace(bad.find("dt = 1e-5\n"), 10, "dt = 1e-5\nperturbation = -1.0\n");
+  try {
+    build(bad);
+    ADD_FAILURE() << "a negative perturbation was accepted";
+  } catch (const SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find("perturbation"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace nf
