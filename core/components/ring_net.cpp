@@ -690,7 +690,12 @@ void ring_lanes(Pass& p, int r0) {
 }  // namespace avx
 #pragma GCC pop_options
 
-const bool kHaveAvx = __builtin_cpu_supports("avx");
+// Whether this CPU runs AVX (asked once; __builtin_cpu_init first, as a static initializer
+// elsewhere may call this before libgcc's own).
+bool have_avx() {
+  static const bool yes = (__builtin_cpu_init(), __builtin_cpu_supports("avx"));
+  return yes;
+}
 #endif
 
 
@@ -732,7 +737,7 @@ void pass(const Model& m, State& s) {
 
 int forces_lanes(const Model& m, State& s, int lanes) {
 #ifdef NF_RING_LANES
-  if (lanes >= 4 && kHaveAvx) return pass<4, avx::ring_lanes>(m, s), 4;
+  if (lanes >= 4 && have_avx()) return pass<4, avx::ring_lanes>(m, s), 4;
 #endif
   pass<1, ring_one>(m, s);
   return 1;
