@@ -2,9 +2,9 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
-#include <stdexcept>
 #include <cmath>
 #include <numbers>
+#include <stdexcept>
 
 namespace nf::boulder {
 

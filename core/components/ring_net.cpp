@@ -609,7 +609,7 @@ void ring_lanes(Pass& p, int r0) {
   double* ep0 = &p.st.plastic[linkage_at(r0, 0, 7)];
   const double* l0 = &p.rn.rest[linkage_at(r0, 0, 6)];
 
-  const V zero = lanes([](int) { return 0.0; });
+  const V zero = {};
   V dx[6], dy[6], dz[6], len[6], e[6], fk[6];
   using M = decltype(V{} > V{});  // comparison masks: all bits set in a true lane
   M yields = M{} != M{};          // the lanes where a law yields
@@ -697,11 +697,6 @@ bool have_avx() {
   return yes;
 }
 #endif
-
-
-}  // namespace
-
-namespace {
 
 // One pass over the rings: groups of w through kernel where they are intact and of one
 // type, the others one by one.

@@ -65,8 +65,8 @@ struct RingNetInfo {
 };
 
 // Per-linkage arrays (rest lengths: K = 6 per ring, plastic elongations: K = 7) are stored
-// by groups of 4 rings, linkage-major within a group, so that linkage k of 4 (or 2)
-// consecutive rings is one vector load for the SIMD kernel: value k of ring r is at
+// by groups of 4 rings, linkage-major within a group, so that linkage k of 4 consecutive
+// rings is one vector load for the SIMD kernel: value k of ring r is at
 // linkage_at(r, k, K), and those of one ring are kRingStride apart. Sized for whole groups.
 constexpr int kRingStride = 4;
 inline size_t linkage_at(int r, int k, int K) {

@@ -6,6 +6,21 @@
 
 namespace nf {
 
+namespace {
+
+// splitmix64: the next value of the stream h as a double in [0, 1) (the same on every
+// platform, unlike <random>'s distributions).
+double next_unit(uint64_t& h) {
+  h += 0x9e3779b97f4a7c15ull;
+  uint64_t z = h;
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+  z ^= z >> 31;
+  return static_cast<double>(z >> 11) * 0x1p-53;
+}
+
+}  // namespace
+
 State make_state(const Model& m) {
   State s;
   s.dt = m.dt;
@@ -19,16 +34,8 @@ State make_state(const Model& m) {
   if (m.perturbation > 0)
     for (int i = 0; i < nn; ++i) {
       if (!(s.inv_mass[i] > 0)) continue;
-      uint64_t h = 0x9e3779b97f4a7c15ull * static_cast<uint64_t>(i + 1);  // splitmix64 of i
-      for (int c = 0; c < 3; ++c) {
-        h += 0x9e3779b97f4a7c15ull;
-        uint64_t z = h;
-        z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-        z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-        z ^= z >> 31;
-        const double u = static_cast<double>(z >> 11) * 0x1p-53;  // [0, 1)
-        s.x[i][c] += m.perturbation * (2 * u - 1);
-      }
+      uint64_t h = 0x9e3779b97f4a7c15ull * static_cast<uint64_t>(i + 1);  // node i's stream
+      for (int c = 0; c < 3; ++c) s.x[i][c] += m.perturbation * (2 * next_unit(h) - 1);
     }
 
   s.bx = m.bodies.x0;

@@ -711,31 +711,40 @@ TEST(RingNetPanel, AlongAndAcrossDiffer) {
 
 // ---------------------------------------------------------------- energy, stability, cost
 
-// A 4 x 4 R275 panel hanging in the xz plane from its top border, with gravity, thrown down
-// at 100 m/s (6 kJ): the rings flatten (plastic work), tighten and some break (their elastic
-// energy is released into net_plastic). Returns the ledger's largest |E(t) - E(0)| over the
-// largest energy in play (as the runner's balance_error_rel), over 40 ms.
-double dynamic_panel_balance(double dt, State* out = nullptr) {
+// An n x n R275 panel hanging in the xz plane from its top border, with gravity.
+Model hanging_panel(int n, double dt) {
   std::string text = "[solver]\ndt = " + fmt(dt) + R"(
 gravity = [0.0, 0.0, -9.81]
 [[ring_net]]
 name = "net"
 type = "R275"
-rows = 4
-rings_per_row = 4
+rows = )" + std::to_string(n) + "\nrings_per_row = " + std::to_string(n) + R"(
 origin = [0.0, 0.0, 0.0]
 u = [1.0, 0.0, 0.0]
 v = [0.0, 0.0, 1.0]
 )";
   const Model probe = model_of(text + "[[phase]]\nname = \"p\"\nduration = 1.0\n");
   for (int q : probe.rings.nets[0].top) text += "[[anchor]]\npoint = \"" + probe.nodes.name[q] + "\"\n";
-  text += "[[phase]]\nname = \"p\"\nduration = 1.0\n";
-  const Model m = model_of(text);
-  EXPECT_TRUE(m.has(kPlasticity) && m.has(kRupture) && m.has(kGravity));
+  return model_of(text + "[[phase]]\nname = \"p\"\nduration = 1.0\n");
+}
+
+// Its state with every free node thrown down at 100 m/s, forces evaluated.
+State thrown_down(const Model& m) {
   State s = make_state(m);
   for (int i = 0; i < m.nodes.size(); ++i)
     if (s.inv_mass[i] > 0) s.v[i] = Vec3(0, 0, -100);
   compute_forces(m, s);
+  return s;
+}
+
+// A 4 x 4 panel thrown down at 100 m/s (6 kJ): the rings flatten (plastic work), tighten
+// and some break (their elastic energy is released into net_plastic). Returns the ledger's
+// largest |E(t) - E(0)| over the largest energy in play (as the runner's
+// balance_error_rel), over 40 ms.
+double dynamic_panel_balance(double dt, State* out = nullptr) {
+  const Model m = hanging_panel(4, dt);
+  EXPECT_TRUE(m.has(kPlasticity) && m.has(kRupture) && m.has(kGravity));
+  State s = thrown_down(m);
   sample_energy(m, s);
   const double e0 = s.energy.total(), grav0 = s.energy.gravitational, kin0 = s.energy.kinetic;
   double scale = 0, err = 0;
@@ -779,29 +788,12 @@ bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
 
 TEST(RingNetDynamics, LanesMatchRingByRing) {
   // forces() takes rings 4 at a time in AVX lanes (where the CPU has AVX); it must give
-  // the ring-by-ring result bit for bit, through yielding, rupture and the groups that fall back (a broken ring,
-  // the odd ring at the end). A 5 x 5 panel (25 rings) thrown down at 100 m/s from its
-  // top border, every step compared over 40 ms.
-  std::string text = R"([solver]
-dt = 1e-5
-gravity = [0.0, 0.0, -9.81]
-[[ring_net]]
-name = "net"
-type = "R275"
-rows = 5
-rings_per_row = 5
-origin = [0.0, 0.0, 0.0]
-u = [1.0, 0.0, 0.0]
-v = [0.0, 0.0, 1.0]
-)";
-  const Model probe = model_of(text + "[[phase]]\nname = \"p\"\nduration = 1.0\n");
-  for (int q : probe.rings.nets[0].top) text += "[[anchor]]\npoint = \"" + probe.nodes.name[q] + "\"\n";
-  const Model m = model_of(text + "[[phase]]\nname = \"p\"\nduration = 1.0\n");
+  // the ring-by-ring result bit for bit, through yielding, rupture and the groups that
+  // fall back (a broken ring, the odd ring at the end). A 5 x 5 panel (25 rings) thrown
+  // down at 100 m/s from its top border, every step compared over 40 ms.
+  const Model m = hanging_panel(5, 1e-5);
   ASSERT_EQ(m.rings.size(), 25);
-  State s = make_state(m);
-  for (int i = 0; i < m.nodes.size(); ++i)
-    if (s.inv_mass[i] > 0) s.v[i] = Vec3(0, 0, -100);
-  compute_forces(m, s);
+  State s = thrown_down(m);
   int yield_steps = 0, mismatches = 0, widths[5] = {};
   for (int k = 0; k < 4000; ++k) {
     State a = s, b = s;

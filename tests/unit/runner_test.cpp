@@ -175,10 +175,12 @@ name = "p"
 type = "equilibrium"
 duration = 0.1
 )";
+  auto with = [&](const std::string& line) {  // the scene with a line added to [solver]
+    std::string t = text;
+    return t.insert(t.find("dt = 1e-5\n"), line + "\n");
+  };
   const Model m0 = build(text);
-  std::string moved = text;
-  moved.replace(moved.find("dt = 1e-5\n"), 10, "dt = 1e-5\nperturbation = 1e-6\n");
-  const Model m1 = build(moved);
+  const Model m1 = build(with("perturbation = 1e-6"));
   EXPECT_EQ(m1.perturbation, 1e-6);
   const State s0 = make_state(m0), s1 = make_state(m1), s1b = make_state(m1);
   int free = 0, shifted = 0;
@@ -196,10 +198,8 @@ duration = 0.1
   EXPECT_GT(free, 4);
   EXPECT_EQ(shifted, free);  // every coordinate of every free node moved
   // Out of range: a clear message naming the key.
-  std::string bad = text;
-  bad.replace(bad.find("dt = 1e-5\n"), 10, "dt = 1e-5\nperturbation = -1.0\n");
   try {
-    build(bad);
+    build(with("perturbation = -1.0"));
     ADD_FAILURE() << "a negative perturbation was accepted";
   } catch (const SceneError& e) {
     EXPECT_NE(std::string(e.what()).find("perturbation"), std::string::npos) << e.what();
