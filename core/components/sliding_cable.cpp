@@ -162,6 +162,8 @@ void init_state(const Model& m, State& s) {
   for (auto* v : {&st.len, &st.ex, &st.sigma, &st.coef, &st.lnew, &st.work, &st.t_start}) v->assign(n, 0.0);
   st.dir.assign(n, Vec3::Zero());
   st.flips.assign(n, 0);
+  st.group.assign(n, 0);
+  st.group_end.assign(n, 0);
 }
 
 double solve(const Model& m, State& s, int c) {
@@ -187,6 +189,26 @@ double solve(const Model& m, State& s, int c) {
     if (mu < 0) continue;
     const double cth = std::clamp(st.dir[k - 1].dot(st.dir[k]), -1.0, 1.0);
     ex[k] = friction && mu > 0 ? std::exp(mu * std::acos(cth)) : 1.0;
+  }
+  // Pinched groups. A segment at its minimum length is a node pressed against the next
+  // point (a ring at a post head): the cable runs through both as through one contact, so
+  // the points p..q around such segments slip together, material passing through at the
+  // minimum length, and their wrap is the cable's turn between the segments outside the
+  // group, shared out between them. The short segment's own direction (where the node sits
+  // on the other's circumference) is no direction of the cable: it made the two points
+  // zig-zag, up to 3.9 rad of wrap where the cable turned 1.0, and draining it from both
+  // sides held the cable (a ring at P2's head stopped the feed from module 1).
+  int* ghead = st.group.data();
+  int* gend = st.group_end.data();
+  for (int p = f + 1; p < e; ++p) {
+    int q = p;
+    while (q + 1 < e && sc.mu[q] >= 0 && sc.mu[q + 1] >= 0 && st.rest[q] <= sc.rest_min[q] * (1 + 1e-9)) ++q;
+    for (int j = p; j <= q; ++j) ghead[j] = p, gend[j] = q;
+    if (q == p) continue;
+    const double th = std::acos(std::clamp(st.dir[p - 1].dot(st.dir[q]), -1.0, 1.0));  // [rad]
+    for (int j = p; j <= q; ++j)
+      ex[j] = friction && sc.mu[j] > 0 ? std::exp(sc.mu[j] * th / (q - p + 1)) : 1.0;
+    p = q;
   }
   if (n < 2) {  // no interior point: a single bar
     const double l = st.rest[f];
@@ -294,6 +316,17 @@ double solve(const Model& m, State& s, int c) {
     if (sc.mu[k] < 0) slip[k] = 0;
     st.flips[k] = 0;
   }
+  auto group_factor = [&](int k) {  // the capstan factor across group k (its head)
+    double E = 1;
+    for (int j = k; j <= gend[k]; ++j) E *= ex[j];
+    return E;
+  };
+  for (int p = f + 1; p < e; p = gend[p] + 1) {  // a group slips as one (warm start)
+    bool same = true;
+    for (int j = p + 1; j <= gend[p]; ++j) same = same && slip[j] == slip[p];
+    if (!same)
+      for (int j = p; j <= gend[p]; ++j) slip[j] = 0;
+  }
   int iters = 0;
   bool settled = false;
   for (int pass = 0; pass < 32 && !settled; ++pass) {
@@ -309,8 +342,7 @@ double solve(const Model& m, State& s, int c) {
       const bool in_run = k < e && free_pt(k);
       if (in_run && slip[k] * sig[k] < -wrong) wrong = -slip[k] * sig[k], worst = k;
       if (!in_run && worst >= 0) {
-        slip[worst] = 0;
-        ++st.flips[worst];
+        for (int j = ghead[worst]; j <= gend[worst]; ++j) slip[j] = 0, ++st.flips[j];
         changed = true;
         worst = -1, wrong = 0;
       }
@@ -318,10 +350,13 @@ double solve(const Model& m, State& s, int c) {
     if (changed) continue;
     for (int k = f; k < e; ++k) st.work[k] = tension(k, rest_of(k));
     const double* T = st.work.data();
-    for (int k = f + 1; k < e; ++k) {
+    for (int k = f + 1; k < e; k = gend[k] + 1) {  // k heads its group
       if (sc.mu[k] < 0 || slip[k] != 0 || st.flips[k] >= kMaxFlips) continue;
-      if (T[k] > ex[k] * T[k - 1] + tol) slip[k] = 1, changed = true;
-      else if (T[k - 1] > ex[k] * T[k] + tol) slip[k] = -1, changed = true;
+      const int q = gend[k];
+      const double E = group_factor(k);
+      const int8_t dir = T[q] > E * T[k - 1] + tol ? 1 : (T[k - 1] > E * T[q] + tol ? -1 : 0);
+      for (int j = k; dir != 0 && j <= q; ++j) slip[j] = dir;
+      changed = changed || dir != 0;
     }
     settled = !changed;
   }
@@ -330,10 +365,16 @@ double solve(const Model& m, State& s, int c) {
   for (int k = f + 1; k < e; ++k) frozen = frozen || st.flips[k] >= kMaxFlips;
   st.newton_iterations += iters;
 
-  // A point whose draining side is at its minimum length holds by construction.
+  // A group whose draining side is at its minimum length holds by construction.
   auto held_at_min = [&](int k, double tl, double th) {
+    const int q = gend[k];
     return (th > tl && rest_of(k - 1) <= sc.rest_min[k - 1] * (1 + 1e-9)) ||
-           (tl > th && rest_of(k) <= sc.rest_min[k] * (1 + 1e-9));
+           (tl > th && rest_of(q) <= sc.rest_min[q] * (1 + 1e-9));
+  };
+  // How far group k (its head) is off the law, from the tensions of the segments outside.
+  auto law_gap = [&](int k, const auto& tens) {
+    const double tl = tens(k - 1), th = tens(gend[k]), E = group_factor(k);
+    return held_at_min(k, tl, th) ? 0.0 : std::max(th - E * tl, tl - E * th);
   };
 
   // Polish (projected Gauss-Seidel). Where the active set cycled (a point frozen stuck by
@@ -343,11 +384,10 @@ double solve(const Model& m, State& s, int c) {
   // high side's tension falls and the low side's rises as material moves towards the
   // high side), so the sweeps converge on the capstan solution; only the few solves the
   // active set left off the law pay for them.
-  auto off_law = [&] {  // some free point violates the law by more than tol
-    for (int k = f + 1; k < e; ++k) {
+  auto off_law = [&] {  // some free point (group) violates the law by more than tol
+    for (int k = f + 1; k < e; k = gend[k] + 1) {
       if (sc.mu[k] < 0) continue;
-      const double tl = tension(k - 1, rest_of(k - 1)), th = tension(k, rest_of(k));
-      if (!held_at_min(k, tl, th) && std::max(th - ex[k] * tl, tl - ex[k] * th) > tol) return true;
+      if (law_gap(k, [&](int j) { return tension(j, rest_of(j)); }) > tol) return true;
     }
     return false;
   };
@@ -357,7 +397,7 @@ double solve(const Model& m, State& s, int c) {
     for (int dir = 0; dir < 2; ++dir)  // forward, then backward (symmetric sweeps)
       for (int j = f + 1; j < e; ++j) {
         const int k = dir == 0 ? j : f + e - j;
-        if (sc.mu[k] < 0) continue;
+        if (sc.mu[k] < 0 || ghead[k] != gend[k]) continue;  // groups move in the active set only
         const double l0 = rest_of(k - 1), l1 = rest_of(k);  // material d moves from k-1 to k
         const double tl = tension(k - 1, l0), th = tension(k, l1);
         const double g_sign = th > ex[k] * tl + tol ? 1.0 : (tl > ex[k] * th + tol ? -1.0 : 0.0);
@@ -411,10 +451,23 @@ double solve(const Model& m, State& s, int c) {
   bool moved = any_moved();
 
   // Bounds. The polish and the run remainders (round-off) could leave a segment a hair below
-  // its minimum (below zero length would be a huge compression and a blow-up). The step is
-  // scaled back towards sigma = 0 (feasible: the lengths the step started with) until
-  // every segment keeps at least its minimum.
+  // its minimum (below zero length would be a huge compression and a blow-up). A shortfall
+  // at round-off (a segment held at its minimum, the run's sums off by a few ulps of the
+  // cable's length) is taken back from the flow that drained it, so material stays
+  // conserved; scaling the whole step back for it would freeze every point of the cable
+  // (barrier A's pull: a frictionless span held at 180 kN against 17 kN at its device).
+  // A larger shortfall scales the step back towards sigma = 0 (feasible: the lengths the
+  // step started with) until every segment keeps at least its minimum.
   if (moved) {
+    double total = 0;  // [m]
+    for (int k = f; k < e; ++k) total += st.rest[k];
+    const double len_tol = 1e3 * std::numeric_limits<double>::epsilon() * total;  // [m]
+    for (int k = f; k < e; ++k) {
+      const double short_by = sc.rest_min[k] - rest_of(k);
+      if (short_by <= 0 || short_by > len_tol) continue;
+      if (k + 1 < e && sig[k + 1] > 0) sig[k + 1] -= std::min(short_by, sig[k + 1]);  // drained forwards
+      else if (k > f && sig[k] < 0) sig[k] += std::min(short_by, -sig[k]);           // drained backwards
+    }
     double a = 1;
     for (int k = f; k < e; ++k) {
       const double dl = rest_of(k) - st.rest[k];
@@ -489,10 +542,10 @@ double solve(const Model& m, State& s, int c) {
     released = work - (e_new - e0);
     // Honesty check of the solve: how far the committed state is from the capstan law.
     double v = 0, vb = 0;
-    for (int k = f + 1; k < e; ++k) {
+    for (int k = f + 1; k < e; k = gend[k] + 1) {
       if (sc.mu[k] < 0) continue;
-      const double tl = t1[k - 1], th = t1[k];
-      const double vk = std::max(th - ex[k] * tl, tl - ex[k] * th);
+      const double tl = t1[k - 1], th = t1[gend[k]], E = group_factor(k);
+      const double vk = std::max(th - E * tl, tl - E * th);
       if (held_at_min(k, tl, th)) vb = std::max(vb, vk);
       else v = std::max(v, vk);
     }

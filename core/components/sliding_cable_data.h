@@ -43,6 +43,9 @@ struct SlidingCableState {
   std::vector<double> len, ex, sigma, coef, lnew, work, t_start;  // (n_seg)
   std::vector<Vec3> dir;         // (n_seg)
   std::vector<int8_t> flips;     // (n_seg) wrong-direction resets of point k in this solve
+  std::vector<int> group, group_end;  // (n_seg) first and last point of point k's pinched
+                                      //   group (both k when no segment beside it is at its
+                                      //   minimum length)
 };
 
 }  // namespace nf

@@ -317,10 +317,14 @@ TEST(SlidingCable, ShorteningIsLimitedToWhatTheTimeStepAllows) {
   EXPECT_LT(nf::estimate_stable_step(old).dt_critical, m.dt);
 }
 
-// A run passes through a segment at its minimum length: its two points act as one, the
-// capstan law holding across both (T_0 = e_1 e_2 T_2) while the short segment keeps the
-// lower tension its minimum length gives. One static solve at fixed positions: segment 0
-// pulled taut, segment 1 (P1 - P2) already at its minimum, segment 2 nearly slack.
+// A run passes through a segment at its minimum length: its two points act as one contact
+// (a node pressed against a post), the capstan law holding across both with the cable's
+// turn between the outer segments, T_0 = e^{mu theta_03} T_2, while the short segment keeps
+// the tension its minimum length gives. The short segment zig-zags (its two turns, 31 and
+// 3 degrees, in opposite senses), so the old rule, the product of its points' own factors,
+// would give a higher ratio. One static solve at fixed positions: segment 0 pulled taut,
+// segment 1 (P1 - P2) at its minimum, segment 2 nearly slack or, in the second case,
+// tauter than the short segment (both outer segments pull on it: the pair used to hold).
 TEST(SlidingCable, RunPassesThroughASegmentAtItsMinimum) {
   using nf::test::anchored_point;
   const std::string text = "[solver]\ndt = 1e-5\ngravity = [0.0, 0.0, 0.0]\n" + anchored_point("A", "[0.0, 0.0, 0.0]") +
@@ -341,28 +345,32 @@ duration = 0.1
   // Only segment 1 is that short a minimum (min_segment_ratio is per cable).
   m.sliding.rest_min[0] = 0.05 * m.sliding.rest0[0];
   m.sliding.rest_min[2] = 0.05 * m.sliding.rest0[2];
-  nf::State s = nf::make_state(m);
-  const double ea = m.sliding.ea[0];
-  std::vector<double> L(3);
-  for (int k = 0; k < 3; ++k) L[k] = (s.x[m.sliding.n1[k]] - s.x[m.sliding.n0[k]]).norm();
-  s.slide.rest[0] = ea * L[0] / (ea + 5000.0);  // 5 kN
-  s.slide.rest[1] = m.sliding.rest_min[1];
-  s.slide.rest[2] = ea * L[2] / (ea + 10.0);  // 10 N
-  const double total = s.slide.rest[0] + s.slide.rest[1] + s.slide.rest[2];
-  nf::sliding_cable::solve(m, s, 0);
-  auto dir = [&](int k) { return (s.x[m.sliding.n1[k]] - s.x[m.sliding.n0[k]]).normalized(); };
-  const double e1 = std::exp(0.2 * std::acos(dir(0).dot(dir(1))));
-  const double e2 = std::exp(0.2 * std::acos(dir(1).dot(dir(2))));
-  const double* T = s.slide.tension.data();
-  std::printf("[sliding] through the short segment: T = %.2f, %.2f, %.2f N; T0 / T2 = %.6f, e1 e2 = %.6f\n",
-              T[0], T[1], T[2], T[0] / T[2], e1 * e2);
-  EXPECT_NEAR(s.slide.rest[0] + s.slide.rest[1] + s.slide.rest[2], total, 1e-14);
-  EXPECT_NEAR(s.slide.rest[1], m.sliding.rest_min[1], 1e-12);  // still at its minimum
-  EXPECT_GT(T[2], 10.0);                                          // material flowed through
-  EXPECT_NEAR(T[0] / T[2], e1 * e2, 1e-8 * e1 * e2);               // one law across both points
-  EXPECT_LT(T[1], T[0] / e1);                                      // the short segment held
-  EXPECT_EQ(s.slide.slip[1], -1);                                  // both slip towards A
-  EXPECT_EQ(s.slide.slip[2], -1);
+  for (const double t2 : {10.0, 3000.0}) {  // [N] segment 2's tension before the solve
+    nf::State s = nf::make_state(m);
+    const double ea = m.sliding.ea[0];
+    std::vector<double> L(3);
+    for (int k = 0; k < 3; ++k) L[k] = (s.x[m.sliding.n1[k]] - s.x[m.sliding.n0[k]]).norm();
+    s.slide.rest[0] = ea * L[0] / (ea + 5000.0);  // 5 kN
+    s.slide.rest[1] = m.sliding.rest_min[1];
+    s.slide.rest[2] = ea * L[2] / (ea + t2);
+    const double total = s.slide.rest[0] + s.slide.rest[1] + s.slide.rest[2];
+    nf::sliding_cable::solve(m, s, 0);
+    auto dir = [&](int k) { return (s.x[m.sliding.n1[k]] - s.x[m.sliding.n0[k]]).normalized(); };
+    const double e1 = std::exp(0.2 * std::acos(dir(0).dot(dir(1))));
+    const double e2 = std::exp(0.2 * std::acos(dir(1).dot(dir(2))));
+    const double e02 = std::exp(0.2 * std::acos(dir(0).dot(dir(2))));  // the turn across the pair
+    const double* T = s.slide.tension.data();
+    std::printf("[sliding] through the short segment (T2 %.0f N before): T = %.2f, %.2f, %.2f N; T0 / T2 = %.6f, "
+                "e^(mu theta_02) = %.6f, e1 e2 = %.6f\n", t2, T[0], T[1], T[2], T[0] / T[2], e02, e1 * e2);
+    EXPECT_GT(e1 * e2, 1.02 * e02);  // the zig-zag the rule must not count
+    EXPECT_NEAR(s.slide.rest[0] + s.slide.rest[1] + s.slide.rest[2], total, 1e-14);
+    EXPECT_NEAR(s.slide.rest[1], m.sliding.rest_min[1], 1e-12);  // still at its minimum
+    EXPECT_GT(T[2], t2);                                           // material flowed through
+    EXPECT_NEAR(T[0] / T[2], e02, 1e-8 * e02);                     // one law across both points
+    EXPECT_LT(T[1], T[2]);                                         // the short segment held
+    EXPECT_EQ(s.slide.slip[1], -1);                                // both slip towards A
+    EXPECT_EQ(s.slide.slip[2], -1);
+  }
 }
 
 TEST(SlidingCable, CurtainSwitch) {
