@@ -34,10 +34,11 @@ int cmd_render(const std::string& dir, const std::string& view, int every, const
   }
 }
 
-int cmd_report(const std::string& dir, const std::string& test) {
+int cmd_report(const std::string& dir, const std::string& test, const std::string& sensitivity) {
   try {
     ReportOptions o;
     o.test = test;
+    o.sensitivity = sensitivity;
     const ReportResult r = write_reports(dir, o);
     std::printf("dossier: %s (HTML), %s (PDF, %d pages)\n", r.html.c_str(), r.pdf.c_str(), r.pages);
     return 0;
@@ -100,7 +101,8 @@ bool test_from_phases(SceneDoc& doc, bool quiet) {
 }  // namespace
 
 int cmd_certify(const std::string& scene, const std::string& test, double energy, std::string out,
-                const std::vector<std::string>& sets, bool force, bool quiet, bool movie) {
+                const std::vector<std::string>& sets, bool force, bool quiet, bool movie,
+                const std::string& sensitivity) {
   Model m;
   try {
     SceneDoc doc = SceneDoc::load(scene);
@@ -172,6 +174,7 @@ int cmd_certify(const std::string& scene, const std::string& test, double energy
     ReportOptions ro;
     ro.test = test;
     ro.key_frames = vr.files;
+    ro.sensitivity = sensitivity;
     const ReportResult rep = write_reports(out, ro);
     std::printf("%s %s: run, %d key frames, dossier in %s/ (dossier.html, dossier.pdf, %d pages)%s\n", scene.c_str(),
                 test.c_str(), vr.frames_written, out.c_str(), rep.pages, movie ? ", movie.mp4" : "");

@@ -7,11 +7,13 @@
 namespace nf::app {
 
 int cmd_render(const std::string& dir, const std::string& view, int every, const std::string& size, bool movie);
-int cmd_report(const std::string& dir, const std::string& test);
+// sensitivity: a sensitivity.json (netfall study sensitivity) to put in the dossier, or "".
+int cmd_report(const std::string& dir, const std::string& test, const std::string& sensitivity);
 // Runs the scene's MEL or SEL protocol into out (default runs/<scene>_<test>), renders the
 // key frames (first contact, maximum elongation, residual state) and a movie, and writes
 // both dossiers.
 int cmd_certify(const std::string& scene, const std::string& test, double energy, std::string out,
-                const std::vector<std::string>& sets, bool force, bool quiet, bool movie);
+                const std::vector<std::string>& sets, bool force, bool quiet, bool movie,
+                const std::string& sensitivity);
 
 }  // namespace nf::app

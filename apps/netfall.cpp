@@ -123,6 +123,10 @@ int main(int argc, char** argv) {
   CLI::App* report = app.add_subcommand("report", "write dossier.html and dossier.pdf from a run folder");
   report->add_option("dir", dir, "run folder")->required();
   report->add_option("--test", test, "MEL or SEL (default: from the run)");
+  std::string sensitivity;
+  report->add_option("--sensitivity", sensitivity, "sensitivity.json of `netfall study sensitivity` on the run's scene "
+                                                   "file: its table goes in the dossier")
+      ->check(CLI::ExistingFile);
 
   CLI::App* certify = app.add_subcommand("certify", "run a MEL or SEL protocol, render key frames, write the dossiers");
   certify->add_option("scene", scene, "scene file (TOML) with a [test] table")->required();
@@ -133,6 +137,9 @@ int main(int argc, char** argv) {
   certify->add_flag("--force", force, "overwrite an existing run folder");
   certify->add_flag("--quiet", quiet, "no progress output");
   certify->add_flag("--movie", movie, "also write movie.mp4");
+  certify->add_option("--sensitivity", sensitivity, "sensitivity.json of `netfall study sensitivity` on the scene: its "
+                                                    "table goes in the dossier")
+      ->check(CLI::ExistingFile);
 
   std::vector<std::string> only;
   CLI::App* study = app.add_subcommand("study", "numerical studies of a scene");
@@ -151,6 +158,16 @@ int main(int argc, char** argv) {
   bool recompute = false;
   accuracy->add_flag("--recompute", recompute, "no runs: read DIR/accuracy.json, compute its errors again, rewrite");
 
+  CLI::App* sens_study = study->add_subcommand("sensitivity", "the scene run once per [[sensitivity]] entry "
+                                                               "(an assumption the other way) against itself as "
+                                                               "it stands");
+  sens_study->add_option("scene", scene, "scene file (TOML)")->required();
+  sens_study->add_option("--out", out, "study folder (default: runs/<scene>_sensitivity)");
+  sens_study->add_option("--set", sets, "override a scene value for every case (repeatable)");
+  sens_study->add_option("--only", only, "run only this [[sensitivity]] entry besides the scene (repeatable)");
+  sens_study->add_flag("--force", force, "overwrite an existing study folder");
+  sens_study->add_flag("--quiet", quiet, "no progress output");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -159,8 +176,9 @@ int main(int argc, char** argv) {
   if (*check) return cmd_check(scene, sets);
   if (*run) return cmd_run(scene, out, sets, force, quiet, profile);
   if (*render) return nf::app::cmd_render(dir, view, every, size, movie);
-  if (*report) return nf::app::cmd_report(dir, test);
+  if (*report) return nf::app::cmd_report(dir, test, sensitivity);
   if (*accuracy) return nf::app::cmd_study_accuracy(scene, out, sets, only, force, quiet, recompute);
-  if (*certify) return nf::app::cmd_certify(scene, test, energy, out, sets, force, quiet, movie);
+  if (*sens_study) return nf::app::cmd_study_sensitivity(scene, out, sets, only, force, quiet);
+  if (*certify) return nf::app::cmd_certify(scene, test, energy, out, sets, force, quiet, movie, sensitivity);
   return 2;
 }

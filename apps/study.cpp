@@ -12,6 +12,7 @@
 #include "scene/reader.h"
 #include "study_chart.h"
 #include "studies/accuracy.h"
+#include "studies/sensitivity.h"
 
 namespace nf::app {
 
@@ -90,6 +91,61 @@ int cmd_study_accuracy(const std::string& scene, std::string out, const std::vec
     std::printf("results in %s/ (accuracy.csv, accuracy.json, accuracy.png)\n", out.c_str());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "netfall study accuracy: %s\n", e.what());
+    return 4;
+  }
+  return 0;
+}
+
+int cmd_study_sensitivity(const std::string& scene, std::string out, const std::vector<std::string>& sets,
+                          const std::vector<std::string>& only, bool force, bool quiet) {
+  try {
+    const Model base = load_model(scene, sets);
+    if (base.sensitivity.empty()) {
+      std::fprintf(stderr, "netfall study sensitivity: %s has no [[sensitivity]] entry (README, \"Scene reference\")\n",
+                   scene.c_str());
+      return 2;
+    }
+  } catch (const SceneError& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return 1;
+  }
+  if (out.empty()) out = (fs::path("runs") / (fs::path(scene).stem().string() + "_sensitivity")).string();
+  try {
+    prepare_run_folder(out, force);
+    auto on = [&](const study::SensitivityRow& r, int i, int n) {
+      if (quiet) return;
+      const auto e = r.values.find("elongation_m");
+      std::fprintf(stderr, "[%d/%d] %-36s %-10s wall %7.2f s  elongation %s m\n", i + 1, n, r.name.c_str(),
+                   r.status.c_str(), r.wall_s, e == r.values.end() ? "-" : std::to_string(e->second).c_str());
+    };
+    std::string scene_file_text;
+    const std::vector<study::SensitivityRow> rows = study::run_sensitivity(scene, sets, only, scene_file_text, on);
+    const fs::path dir(out);
+    write_text_atomic((dir / "sensitivity.csv").string(), study::to_csv(rows));
+    char hash[32];
+    std::snprintf(hash, sizeof hash, "%016llx", static_cast<unsigned long long>(study::text_hash(scene_file_text)));
+    write_json_atomic((dir / "sensitivity.json").string(),
+                      {{"scene", scene}, {"overrides", sets}, {"scene_file_fnv1a", hash}, {"cases", study::to_json(rows)}});
+    std::printf("%-36s %-10s %9s %9s %6s %9s %9s\n", "case", "status", "elong [m]", "h_R [m]", "held", "devices", "net kJ");
+    for (const study::SensitivityRow& r : rows) {
+      auto v = [&](const char* k, double scale) {
+        const auto it = r.values.find(k);
+        char b[32];
+        if (it == r.values.end()) return std::string("-");
+        std::snprintf(b, sizeof b, "%.3f", it->second * scale);
+        return std::string(b);
+      };
+      const auto held = r.values.find("held");
+      std::printf("%-36s %-10s %9s %9s %6s %9s %9s\n", r.name.c_str(), r.status.c_str(), v("elongation_m", 1).c_str(),
+                  v("residual_height_m", 1).c_str(), held == r.values.end() ? "-" : held->second > 0 ? "yes" : "no",
+                  v("devices_m", 1).c_str(), v("net_plastic_J", 1e-3).c_str());
+    }
+    std::printf("results in %s/ (sensitivity.csv, sensitivity.json)\n", out.c_str());
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "netfall study sensitivity: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "netfall study sensitivity: %s\n", e.what());
     return 4;
   }
   return 0;

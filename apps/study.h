@@ -1,5 +1,6 @@
 #pragma once
-// `netfall study accuracy`: thin glue over core/studies (the sweep) and reports/ (the chart).
+// `netfall study accuracy` and `netfall study sensitivity`: thin glue over core/studies (the
+// runs) and reports/ (the chart).
 #include <string>
 #include <vector>
 
@@ -11,5 +12,11 @@ namespace nf::app {
 // errors, front and files written again.
 int cmd_study_accuracy(const std::string& scene, std::string out, const std::vector<std::string>& sets,
                        const std::vector<std::string>& only, bool force, bool quiet, bool recompute);
+
+// Runs the scene as it stands and once per [[sensitivity]] entry (those named in only,
+// when given) and writes DIR/sensitivity.csv and sensitivity.json (DIR default:
+// runs/<scene>_sensitivity), the table `netfall report --sensitivity` puts in the dossier.
+int cmd_study_sensitivity(const std::string& scene, std::string out, const std::vector<std::string>& sets,
+                          const std::vector<std::string>& only, bool force, bool quiet);
 
 }  // namespace nf::app

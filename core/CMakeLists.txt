@@ -18,6 +18,7 @@ add_library(netfall_core
   step/stable_dt.cpp
   step/mass_scaling.cpp
   studies/accuracy.cpp
+  studies/sensitivity.cpp
   step/energy.cpp
   procedures/relaxation.cpp
   procedures/runner.cpp

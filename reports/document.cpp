@@ -39,6 +39,8 @@ std::string markup_html(const std::string& m) {
 
 namespace {
 
+namespace fs = std::filesystem;
+
 const char* kDash = "\u2014";
 
 Cell c(const std::string& t, const std::string& cls = "") { return {t, cls, false}; }
@@ -138,6 +140,63 @@ std::string force_channel(const Dossier& d) {
 std::string launch_energy_line(const Dossier& d, const Launch& L) {
   const std::string level = L.level.empty() ? "MEL" : L.level;
   return fmt::kJ(L.energy_J, 1) + " at " + fmt::mps(L.speed) + ": " + energy_class_text(d.etag, L.energy_J / 1e3, level);
+}
+
+// The model sensitivity table (the study given with --sensitivity), or how to make one.
+void sensitivity_table(Builder& B, const Dossier& d) {
+  const auto& S = d.sensitivity;
+  if (S.rows.empty()) {
+    B.para(d.sensitivity_entries > 0
+               ? "Model sensitivity: not given. The scene lists " + std::to_string(d.sensitivity_entries) +
+                     " of its assumptions with an alternative ([[sensitivity]]); `netfall study sensitivity` runs them "
+                     "and `netfall report --sensitivity FILE` puts here how much each moves the results."
+               : "Model sensitivity: not given (the scene lists no [[sensitivity]] entry, so how much its assumptions "
+                 "move the results is not shown).");
+    return;
+  }
+  const study::SensitivityRow& base = S.rows.front();
+  auto val = [](const study::SensitivityRow& r, const char* k) -> std::optional<double> {
+    const auto it = r.values.find(k);
+    if (it == r.values.end() || !std::isfinite(it->second)) return std::nullopt;
+    return it->second;
+  };
+  // "3.40 m" for the base, "3.55 m (+0.15)" for the others.
+  auto metres = [&](const study::SensitivityRow& r, const char* k) {
+    const auto v = val(r, k);
+    if (!v) return std::string(kDash);
+    const auto b = val(base, k);
+    if (&r == &base || !b) return fmt::m(*v, 2);
+    char buf[32];
+    std::snprintf(buf, sizeof buf, " (%+.2f)", *v - *b);
+    return fmt::m(*v, 2) + buf;
+  };
+  auto share = [&](const study::SensitivityRow& r, const char* k) {
+    const auto v = val(r, k), in = val(r, "energy_in_J");
+    return v && in && *in > 0 ? fmt::kJ(*v, 0) + " (" + fmt::pct(*v / *in, 0) + ")" : std::string(kDash);
+  };
+  std::string over;
+  for (const std::string& o : S.overrides) over += (over.empty() ? "" : ", ") + o;
+  TableBlock& t = B.table("Model sensitivity: the scene's assumptions run the other way, one at a time (the scene's own "
+                          "phases" + (over.empty() ? std::string() : ", with " + over) + "; first launch)",
+                          {"Case", "The scene assumes", "Max. elong.", "h_R", "Held", "Net plastic", "Devices",
+                           "Device elong.", "Post comp."},
+                          {1.8, 2.3, 1.3, 1.2, 0.8, 1.25, 1.25, 1.25, 1.2});
+  for (const study::SensitivityRow& r : S.rows) {
+    if (r.status != "completed") {
+      t.rows.push_back({c(r.name, "strong"), c(r.basis), c(r.status + (r.message.empty() ? "" : ": " + r.message), "fail"),
+                        c(kDash), c(kDash), c(kDash), c(kDash), c(kDash), c(kDash)});
+      continue;
+    }
+    const auto held = val(r, "held");
+    const auto post = val(r, "post_compression_N");
+    t.rows.push_back({c(r.name, "strong"), c(&r == &base ? "" : r.basis), n(metres(r, "elongation_m")),
+                      n(metres(r, "residual_height_m")), c(!held ? kDash : *held > 0 ? "yes" : "no", held && *held > 0 ? "" : "fail"),
+                      n(share(r, "net_plastic_J")), n(share(r, "brakes_J")), n(metres(r, "devices_m")),
+                      n(post ? fmt::kN(*post) : kDash)});
+  }
+  B.para("Each case is one run; a change of the order of the round-off spread (docs/accuracy.md: runs whose inputs "
+         "differ in the last bits move the elongation by a few centimetres and the dissipators' elongations by up to "
+         "0.3 m) says the result does not depend on that assumption. Study: " + fs::path(S.file).filename().string() + ".");
 }
 
 }  // namespace
@@ -670,6 +729,7 @@ Document make_document(const Dossier& d) {
   a.push_back("The energy balance criterion (" + fmt::pct(d.etag.balance_max_rel, 1) + ") and the extra checks (brake stroke, "
               "post buckling, ring tension) are the simulation's own additions to the guideline.");
   B.list(a);
+  sensitivity_table(B, d);
 
   // Annex A: provenance and phase ledger.
   B.section("annex-run", "A", "Annex A: run provenance and phase ledger");

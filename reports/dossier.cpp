@@ -138,6 +138,23 @@ std::vector<EnergyShare> energy_split(const nlohmann::json& sp, const Launch& L,
 
 }  // namespace
 
+// The study of --sensitivity, refused when it was made on another scene file than the run's.
+void read_sensitivity(const std::string& file, const std::string& scene_file_text, Dossier& d) {
+  const nlohmann::json j = read_json(file);
+  if (!j.is_object() || !j.contains("cases") || !j.contains("scene_file_fnv1a"))
+    throw std::runtime_error(file + ": not a netfall sensitivity study (no 'cases' or 'scene_file_fnv1a')");
+  char hash[32];
+  std::snprintf(hash, sizeof hash, "%016llx", static_cast<unsigned long long>(study::text_hash(scene_file_text)));
+  if (j["scene_file_fnv1a"] != hash)
+    throw std::runtime_error(file + ": the study was made on another scene file (FNV-1a " +
+                             j["scene_file_fnv1a"].get<std::string>() + ", the run's " + hash + ")");
+  d.sensitivity.file = file;
+  d.sensitivity.overrides = j.value("overrides", std::vector<std::string>{});
+  d.sensitivity.rows = study::sensitivity_from_json(j["cases"]);
+  std::error_code ec;
+  d.inputs.push_back({fs::path(file).filename().string(), std::to_string(fs::file_size(file, ec)), file_time(file)});
+}
+
 Dossier build_dossier(const std::string& run_dir, const ReportOptions& o) {
   Dossier d;
   d.etag = etag27();
@@ -180,6 +197,7 @@ Dossier build_dossier(const std::string& run_dir, const ReportOptions& o) {
   d.program_version = r.has_attr("program_version") ? r.attr("program_version") : jstr(s, "program_version");
   d.source_revision = r.has_attr("source_revision") ? r.attr("source_revision") : jstr(s, "source_revision");
   d.scene_text = r.has_attr("scene_text") ? r.attr("scene_text") : "";
+  if (!o.sensitivity.empty()) read_sensitivity(o.sensitivity, r.has_attr("scene_file_text") ? r.attr("scene_file_text") : "", d);
   d.frame_rate = r.has_attr("frame_rate") ? r.attr_double("frame_rate") : 0;
   d.force_rate = r.has_attr("force_rate") ? r.attr_double("force_rate") : 0;
   d.status = jstr(s, "status", "unknown");

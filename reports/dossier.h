@@ -13,6 +13,7 @@
 
 #include "etag27.h"
 #include "report.h"
+#include "studies/sensitivity.h"
 
 namespace nf::report {
 
@@ -236,6 +237,14 @@ struct Dossier {
   std::string direction_source;
   std::vector<std::string> rendered;  // every rendered PNG found or given
   Etag27 etag;
+  // The model sensitivity study given with --sensitivity (rows empty: none given), and how
+  // many [[sensitivity]] entries the scene lists.
+  struct Sensitivity {
+    std::string file;                    // the study's sensitivity.json
+    std::vector<std::string> overrides;  // the study's own --set overrides
+    std::vector<study::SensitivityRow> rows;
+  } sensitivity;
+  int sensitivity_entries = 0;
   // Files read, with their size [bytes] and modification time.
   std::vector<std::array<std::string, 3>> inputs;
 };

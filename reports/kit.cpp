@@ -106,6 +106,7 @@ void read_scene(const std::string& text, Dossier& d, std::vector<LaunchSpec>& la
   const toml::table& root = parsed;
   d.scene_name = str(root["meta"]["name"]);
   d.scene_description = str(root["meta"]["description"]);
+  d.sensitivity_entries = static_cast<int>(tables(root, "sensitivity").size());
   if (auto g = vec3(root["solver"]["gravity"])) d.gravity = *g;
 
   // Posts.

@@ -16,6 +16,9 @@ struct ReportOptions {
   // index in run.h5). Empty: DIR/frames/*.png when present, else the key frames section
   // says none were rendered (the schematic views drawn from run.h5 are there in any case).
   std::vector<std::string> key_frames;
+  // sensitivity.json of `netfall study sensitivity` on the run's scene file ("": none): its
+  // table goes in the dossier's assumptions; a study of another scene file is refused.
+  std::string sensitivity;
 };
 
 struct ReportResult {

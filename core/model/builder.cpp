@@ -142,6 +142,7 @@ Model build_model(const SceneDoc& doc) {
   scene::read_sensors(root, b);
   scene::read_phases(root, b);
   scene::read_measures(root, b);
+  scene::read_sensitivity(root, b);
   const uint32_t off = scene::read_effect_switches(root);
   root.finish();
   diag.throw_if_errors();

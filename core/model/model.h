@@ -192,6 +192,14 @@ struct MassScaling {
   int nodes = 0;            // nodes whose mass was raised
 };
 
+// One of the scene's assumptions run the other way ([[sensitivity]]): what `netfall study
+// sensitivity` varies, one at a time, to say how much each choice moves the results.
+struct SensitivityCase {
+  std::string name;               // what is varied ("module join")
+  std::string basis;              // what the scene assumes, and on what grounds
+  std::vector<std::string> sets;  // the overrides giving the alternative (--set syntax)
+};
+
 struct Model {
   // Scene provenance (stored in run.h5).
   std::string scene_path, scene_text;  // scene_text: as run (changes included)
@@ -226,6 +234,7 @@ struct Model {
   std::vector<Phase> phases;
   MeasureSpec measures;
   Output output;
+  std::vector<SensitivityCase> sensitivity;  // cold: the scene's assumption alternatives
 
   // Kernels of the component kinds present, in registry order (one call per kind).
   std::vector<void (*)(const Model&, State&)> force_kernels, drift_kernels, gather_kernels;

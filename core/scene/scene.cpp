@@ -297,4 +297,22 @@ uint32_t read_effect_switches(Table& root) {
   return off;
 }
 
+void read_sensitivity(Table& root, ModelBuilder& b) {
+  for (Table& t : root.tables("sensitivity")) {
+    SensitivityCase c;
+    c.name = t.req_string("name");
+    c.basis = t.string("basis", "");
+    c.sets = t.req_string_list("set");
+    for (const std::string& s : c.sets) {
+      const size_t eq = s.find('=');
+      if (eq == std::string::npos || eq == 0 || eq + 1 == s.size())
+        t.error("set", "expected overrides of the form key=value (the --set syntax), got \"" + s + "\"");
+    }
+    for (const SensitivityCase& o : b.m.sensitivity)
+      if (o.name == c.name) t.error("name", "a second [[sensitivity]] named \"" + c.name + "\"");
+    t.finish();
+    if (!t.failed()) b.m.sensitivity.push_back(std::move(c));
+  }
+}
+
 }  // namespace nf::scene

@@ -14,6 +14,7 @@ struct SolverOptions {
 SolverOptions read_solver(Table& root, ModelBuilder& b);  // [meta], [solver], [output]
 void read_phases(Table& root, ModelBuilder& b);           // [[phase]] or a [test] preset
 void read_measures(Table& root, ModelBuilder& b);         // [measures]
+void read_sensitivity(Table& root, ModelBuilder& b);      // [[sensitivity]]
 void read_sensors(Table& root, ModelBuilder& b);          // [[sensor]]
 uint32_t read_effect_switches(Table& root);               // [effects]: bits switched off
 

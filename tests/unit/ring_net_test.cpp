@@ -490,6 +490,10 @@ void check_two_point(const RingType& t, const char* label) {
   const double u_expected = (kPi / 2 - 1) * D;
   std::printf("[ring_net] %s 2-point: pull at transition %.4f m, force there %.0f N, rupture %.0f N at %.4f m\n",
               label, tr.u_taut, tr.f_taut, tr.f_rupture, tr.u_rupture);
+  double w_flat = 0;  // [J] work of the bending phase
+  for (size_t i = 1; i < c.size() && c[i].pull <= tr.u_taut; ++i)
+    w_flat += 0.5 * (c[i].force + c[i - 1].force) * (c[i].pull - c[i - 1].pull);
+  std::printf("[ring_net] %s 2-point: work to flatten %.1f J\n", label, w_flat);
   report("2-point transition pull [m]", tr.u_taut, u_expected, 0.20);
   EXPECT_NEAR(tr.u_taut, u_expected, 0.20 * u_expected);
   // Rupture when the perimeter (the wire) reaches the ultimate tension: its two strands
