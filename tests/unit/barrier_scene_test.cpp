@@ -110,9 +110,19 @@ TEST(BarrierScenes, BarrierABuildsWithThePublishedValues) {
   // "shackles", the scene's default).
   EXPECT_EQ(m.dissipators.size(), 18);
   for (const char* n : {"XU1", "XL1", "XU4", "XL4"}) EXPECT_GE(dissipator::find(m, n), 0) << n;
-  // The module nets are shackled to each other at the interior posts: 17 links per join.
-  EXPECT_EQ(m.clips.size(), 34);
-  for (int c = 0; c < m.clips.size(); ++c) EXPECT_EQ(m.clips.break_force[c], kInf);
+  // The module nets are shackled to each other at the interior posts: 15 links per join,
+  // rows 1 to 15 (the border corners hang on the cables only), none to a post.
+  EXPECT_EQ(m.clips.size(), 30);
+  for (int c = 0; c < m.clips.size(); ++c) {
+    EXPECT_EQ(m.clips.break_force[c], kInf);
+    EXPECT_EQ(m.nodes.kind[m.clips.n0[c]], NodeKind::kNet);
+    EXPECT_EQ(m.nodes.kind[m.clips.n1[c]], NodeKind::kNet);
+  }
+  for (const char* corner : {"M1[24,16]", "M2[1,16]", "M1[23,0]", "M2[0,0]"})
+    for (int c = 0; c < m.clips.size(); ++c) {
+      EXPECT_NE(m.nodes.name[m.clips.n0[c]], corner);
+      EXPECT_NE(m.nodes.name[m.clips.n1[c]], corner);
+    }
   for (const char* n : kInteriorDevices) {
     const int d = dissipator::find(m, n);
     ASSERT_GE(d, 0) << n;

@@ -65,6 +65,22 @@ def inline_interior_legs(scene=A):
 
 
 SEAM = ["variants.module_join=seam"]
+# The shackle joins with a pair at the border corners too (the join before): the modules'
+# corner rings, on the upper and lower cables either side of the post head, shackled across
+# it as well.
+def corner_shackles(scene=A):
+    clips = tomllib.load(open(scene, "rb"))["clip"]
+    ends = {"J12": (["M1[23,0]", "M2[0,0]"], ["M1[24,16]", "M2[1,16]"]),
+            "J23": (["M2[23,0]", "M3[0,0]"], ["M2[24,16]", "M3[1,16]"])}
+    sets = []
+    for k, c in enumerate(clips):
+        if c.get("when") != "module_join=shackles": continue
+        pts = ends[c["name"]][0] + c["points"] + ends[c["name"]][1]
+        sets.append(f"clip.{k}.points=[{', '.join(chr(34) + p + chr(34) for p in pts)}]")
+    return sets
+
+
+POST_FRICTION_0 = [f"sliding_cable.{k}.post_friction=0" for k in (0, 1, 2, 3, 4, 5, 8, 9, 10, 11)]
 # Diagnostic: every device of the shackle scene at 2.5 kN with no stroke limit, so the
 # cables feed almost freely (with CENF: no friction either); what still locks is the net.
 SOFT_DEVICES = sum(([f"dissipator.{d}.fy=2.5e3", f"dissipator.{d}.stroke=inf"] for d in [*range(8), *range(12, 22)]), [])
@@ -75,13 +91,14 @@ EXPERIMENTS = [
     ("A free edges", A, ["variants.module_join=free"], "diagnostic: module nets not joined"),
     ("A shackles 0.8 m long", A, ["clip.0.length=0.8", "clip.1.length=0.8"], "slack joins: how much sideways freedom unlocks"),
     ("A shackles 1.5 m long", A, ["clip.0.length=1.5", "clip.1.length=1.5"], "slack joins"),
-    ("A bending x0.3", A, bending(0.3), "ring bending from the plastic moment of 4 unbonded 2 mm wires"),
-    ("A bending x0.6", A, bending(0.6), "ring bending of a bonded bundle"),
+    ("A bending x0.3", A, bending(0.3), "softer ring bending (below the rigid-plastic flattening work of 4 unbonded wires, x0.38)"),
+    ("A bending x0.6", A, bending(0.6), "softer ring bending, between unbonded and bonded wires"),
     ("A bending x1 (written out)", A, bending(1.0), "the default, rounded to 4 digits: round-off spread"),
     ("A sides yield in compression at 0.25 fy", A, ["ring_type.0.side_compression_yield=372.75"], "contact points that slide: sides close up cheaply"),
     ("A sides yield in compression at 0.05 fy", A, ["ring_type.0.side_compression_yield=74.55"], "contact points that slide"),
-    ("A post_friction 0 (rollers at the posts)", A, [f"sliding_cable.{k}.post_friction=0" for k in (0, 1, 2, 3, 4, 5, 8, 9, 10, 11)], "where the friction acts"),
+    ("A post_friction 0 (rollers at the posts)", A, POST_FRICTION_0, "where the friction acts"),
     ("A interior legs in line", A, inline_interior_legs(), "hypothesis 5: the legs' wrap at the interior heads"),
+    ("A corner shackles (the join before)", A, corner_shackles(), "the border corners shackled across the post head too"),
     ("A contact friction 0", A, ["contact.friction=0"], "the block-net friction (0.5 [pub]) removed"),
     ("A one node per border ring", A, one_node_per_ring(), "border threading"),
     ("A one node per ring, bending x0.3", A, one_node_per_ring() + bending(0.3), "both"),
