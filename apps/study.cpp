@@ -101,7 +101,7 @@ int cmd_study_sensitivity(const std::string& scene, std::string out, const std::
   try {
     const Model base = load_model(scene, sets);
     if (base.sensitivity.empty()) {
-      std::fprintf(stderr, "netfall study sensitivity: %s has no [[sensitivity]] entry (README, \"Scene reference\")\n",
+      std::fprintf(stderr, "netfall study sensitivity: %s has no [[sensitivity]] entry (README, \"Scene files\")\n",
                    scene.c_str());
       return 2;
     }

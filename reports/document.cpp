@@ -687,7 +687,7 @@ Document make_document(const Dossier& d) {
   std::vector<std::string> a;
   a.push_back("This is a simulation dossier, not a certificate: the kit's behaviour is computed by netfall's explicit "
               "solver from the scene data; no physical test was made. Component laws and their parameters are the scene's "
-              "(built-in ring types are calibrated assumptions, see the README).");
+              "(built-in ring types are calibrated assumptions: docs/models/ring_net.md).");
   a.push_back("The kit description and the launch data come from the scene text stored in run.h5. Overrides given with "
               "--set are not stored there: the launch energy is therefore cross-checked against the run's energy ledger "
               "(energy brought by the launch less the potential energy of placing the block), and the ledger value is "

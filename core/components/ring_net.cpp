@@ -62,7 +62,7 @@
 // j by increasing i), each also as "<group>:rev"; a cable or sliding cable route may name
 // them instead of listing the nodes.
 //
-// Calibration rule (derive()): see the README, "Default ring types and how they were
+// Calibration rule (derive()): see docs/models/ring_net.md, "Default ring types and how they were
 // chosen". With T_ref = the ultimate tension (or the bundle at 1854 MPa when there is no
 // rupture) and the slenderness ratio s = (d_w / D) / (2 mm / 275 mm) (bending strength
 // over tensile strength scales as d_w/D):
@@ -86,7 +86,7 @@ namespace {
 constexpr double kSqrt2 = std::numbers::sqrt2;
 constexpr double kPi = std::numbers::pi;
 
-// Calibration constants (README, "Default ring types and how they were chosen").
+// Calibration constants (docs/models/ring_net.md, "Default ring types and how they were chosen").
 constexpr double kRefSlenderness = 0.002 / 0.275;  // d_w / D of R275
 constexpr double kFlatShare = 0.08;     // F_flat / (2 T_ult) for R275
 constexpr double kSideShare = 0.40;     // side yield / F_flat

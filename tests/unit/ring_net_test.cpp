@@ -439,7 +439,7 @@ ultimate_tension = 20e3
 }
 
 TEST(RingNetBuild, ShippedDefaults) {
-  // The documented default sets (README, "Default ring types and how they were chosen").
+  // The documented default sets (docs/models/ring_net.md, "Default ring types and how they were chosen").
   for (const RingType* t : {&r275(), &r350()}) {
     const double D = t->diameter;
     const double area = t->windings * kPi * t->wire_diameter * t->wire_diameter / 4;
