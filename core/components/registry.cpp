@@ -16,25 +16,28 @@
 namespace nf {
 
 const std::vector<ComponentKind>& component_kinds() {
-  // name, factory, count, init_state, forces, kick, drift, gather, energy, stiffness,
-  // stiffest element
+  // In build order: points before the cables that use them, the posts before what hangs on
+  // them, the anchors after everything they may hold.
   static const std::vector<ComponentKind> kinds = {
-      {"point", point::build, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr},
-      {"post", post::build, post::count, post::init_state, nullptr, post::kick, post::drift, post::gather,
-       post::energy, nullptr, nullptr},
-      {"ring_net", ring_net::build, ring_net::count, ring_net::init_state, ring_net::forces, nullptr, nullptr,
-       nullptr, ring_net::energy, ring_net::stiffness, ring_net::stiffest_at},
-      {"cable", cable::build, cable::count, nullptr, cable::forces, nullptr, nullptr, nullptr, cable::energy,
-       cable::stiffness, cable::stiffest_at},
-      {"sliding_cable", sliding_cable::build, sliding_cable::count, sliding_cable::init_state,
-       sliding_cable::forces, nullptr, nullptr, nullptr, sliding_cable::energy, sliding_cable::stiffness,
-       sliding_cable::stiffest_at},
-      {"cable_grid", cable_grid::build, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr},
-      {"dissipator", dissipator::build, dissipator::count, dissipator::init_state, dissipator::forces, nullptr,
-       nullptr, nullptr, dissipator::energy, dissipator::stiffness, dissipator::stiffest_at},
-      {"clip", clip::build, clip::count, clip::init_state, clip::forces, nullptr, nullptr, nullptr, clip::energy, clip::stiffness, clip::stiffest_at},
-      {"anchor", anchor::build, anchor::count, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr},
-      {"boulder", boulder::build, boulder::count, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr},
+      {.name = "point", .build = point::build},
+      {.name = "post", .build = post::build, .count = post::count, .init_state = post::init_state,
+       .kick = post::kick, .drift = post::drift, .gather = post::gather, .energy = post::energy},
+      {.name = "ring_net", .build = ring_net::build, .count = ring_net::count, .init_state = ring_net::init_state,
+       .forces = ring_net::forces, .energy = ring_net::energy, .stiffness = ring_net::stiffness,
+       .stiffest_at = ring_net::stiffest_at},
+      {.name = "cable", .build = cable::build, .count = cable::count, .forces = cable::forces,
+       .energy = cable::energy, .stiffness = cable::stiffness, .stiffest_at = cable::stiffest_at},
+      {.name = "sliding_cable", .build = sliding_cable::build, .count = sliding_cable::count,
+       .init_state = sliding_cable::init_state, .forces = sliding_cable::forces, .energy = sliding_cable::energy,
+       .stiffness = sliding_cable::stiffness, .stiffest_at = sliding_cable::stiffest_at},
+      {.name = "cable_grid", .build = cable_grid::build},
+      {.name = "dissipator", .build = dissipator::build, .count = dissipator::count,
+       .init_state = dissipator::init_state, .forces = dissipator::forces, .energy = dissipator::energy,
+       .stiffness = dissipator::stiffness, .stiffest_at = dissipator::stiffest_at},
+      {.name = "clip", .build = clip::build, .count = clip::count, .init_state = clip::init_state,
+       .forces = clip::forces, .energy = clip::energy, .stiffness = clip::stiffness, .stiffest_at = clip::stiffest_at},
+      {.name = "anchor", .build = anchor::build, .count = anchor::count},
+      {.name = "boulder", .build = boulder::build, .count = boulder::count},
   };
   return kinds;
 }

@@ -1,6 +1,6 @@
 #pragma once
-// Boulder contact with the net (every bar is a segment, so a boulder cannot pass between
-// two nodes; nodes with no bar are points) and with an optional ground plane. Penalty
+// Boulder contact with the net (every geometric segment of every kind is a primitive, so a
+// boulder cannot pass between two nodes; nodes on no segment are points) and with an optional ground plane. Penalty
 // normal force with a dashpot, Coulomb friction by an incremental tangential spring
 // (stick while |Ft| < mu Fn, slip at mu Fn). Normal penetration uses the body's exact
 // signed distance: a sphere's, or for a convex polyhedron the largest face-plane distance,

@@ -84,8 +84,9 @@ struct State {
   std::vector<Vec3> reaction;      // [N] force the anchor exerts on its node
   std::vector<uint8_t> released;   // 1 once the anchor let go
 
-  // Contact history: tangential spring per (primitive, body); primitives are the bars
-  // then the lone nodes. Ground history per node and per body.
+  // Contact history: tangential spring per (primitive, body); the primitives are the
+  // Model's contact segments, then its lone nodes (ContactSet order). Ground history per
+  // node, then per body: one slot for a sphere, one per vertex of a polyhedron.
   std::vector<Vec3> contact_u;       // (n_prim * n_body) [m] tangential spring extension
   std::vector<uint8_t> contact_on;   // (n_prim * n_body) 1 while in contact
   // Candidate lists (a Verlet list per body): the primitives within the bounding sphere
@@ -97,7 +98,7 @@ struct State {
   std::vector<Vec3> contact_list_c;     // (n_body) [m] body centre at the build
   std::vector<Vec3> contact_list_x;     // (n_node * n_body) [m] node positions at the build
   int64_t contact_list_builds = 0;      // list builds over the run (broad-phase cost)
-  std::vector<Vec3> ground_u;        // (n_node + n_body) [m]
+  std::vector<Vec3> ground_u;        // (n_node + body slots) [m]
   int n_contacts = 0;                // active boulder contacts this step
   double contact_elastic = 0;        // [J] penalty springs of the current boulder contacts
   double ground_elastic = 0;         // [J] penalty springs of the current ground contacts

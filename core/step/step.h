@@ -8,7 +8,7 @@ namespace nf {
 
 // Forces of the current configuration into s.f, s.bf, s.bt (also the anchors' reactions).
 void compute_forces(const Model& m, State& s, bool profile = false);
-// Advances the state by m.dt.
+// Advances the state by one step of s.dt (the scene's dt, or a relaxation's own step).
 void step(const Model& m, State& s, bool profile = false);
 
 }  // namespace nf

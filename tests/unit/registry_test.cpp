@@ -47,7 +47,8 @@ TEST(Registry, EveryKindHasOneEntryAndAFactory) {
     EXPECT_EQ(std::count(names.begin(), names.end(), k.name), 0) << k.name;
     names.push_back(k.name);
   }
-  for (const char* n : {"point", "post", "ring_net", "cable", "sliding_cable", "cable_grid", "dissipator", "anchor", "boulder"})
+  for (const char* n : {"point", "post", "ring_net", "cable", "sliding_cable", "cable_grid", "dissipator", "clip", "anchor",
+                        "boulder"})
     EXPECT_EQ(std::count(names.begin(), names.end(), n), 1) << n;
 }
 
