@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "model/types.h"
+#include "base/types.h"
 
 namespace nf {
 

@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "model/types.h"
+#include "base/types.h"
 
 namespace nf {
 

@@ -11,7 +11,7 @@
 #include "components/post_data.h"
 #include "components/ring_net_data.h"
 #include "components/sliding_cable_data.h"
-#include "model/types.h"
+#include "base/types.h"
 
 namespace nf {
 

@@ -13,7 +13,7 @@
 
 #include <toml++/toml.h>
 
-#include "model/model.h"
+#include "base/types.h"
 
 
 namespace nf {

@@ -1,5 +1,5 @@
 #pragma once
-// Basic types shared by Model, State and the component data headers.
+// Basic types every layer may include (scene reader, components, model, step, io).
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <limits>
