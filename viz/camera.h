@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "model/types.h"
+#include "base/types.h"
 
 namespace nf::viz {
 
