@@ -12,6 +12,13 @@ endif()
 set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
+# Warnings on every target, as errors by default (CI builds with the default).
+option(NETFALL_WERROR "Treat compiler warnings as errors" ON)
+add_compile_options(-Wall -Wextra)
+if(NETFALL_WERROR)
+  add_compile_options(-Werror)
+endif()
+
 option(NETFALL_TESTS "Build the tests" ON)
 option(NETFALL_BENCH "Build the benchmarks (tests/bench)" ON)
 

@@ -36,4 +36,3 @@ target_link_libraries(netfall_core PUBLIC Eigen3::Eigen tomlplusplus::tomlpluspl
   nlohmann_json::nlohmann_json PRIVATE ${HDF5_C_LIBRARIES})
 target_include_directories(netfall_core PRIVATE ${HDF5_C_INCLUDE_DIRS})
 target_compile_definitions(netfall_core PRIVATE ${HDF5_C_DEFINITIONS})
-target_compile_options(netfall_core PRIVATE -Wall -Wextra)

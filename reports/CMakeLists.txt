@@ -51,7 +51,6 @@ target_include_directories(netfall_reports PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${
   PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(netfall_reports PUBLIC netfall_core PRIVATE Qt6::Charts Qt6::Widgets Qt6::Gui Qt6::Core)
 target_compile_definitions(netfall_reports PRIVATE QT_NO_KEYWORDS)
-target_compile_options(netfall_reports PRIVATE -Wall -Wextra)
 
 # A stand-alone `netfall_report DIR [--test MEL|SEL] [PNG...]` for trying the writers before
 # `netfall report` exists (not built by default).

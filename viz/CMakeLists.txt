@@ -18,7 +18,6 @@ target_include_directories(netfall_viz PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # libEGL is opened with dlopen at run time (so a missing package gives a message, not a
 # loader error); only its headers (libegl-dev) are needed to build.
 target_link_libraries(netfall_viz PUBLIC netfall_core PRIVATE ${VTK_LIBRARIES} Threads::Threads ${CMAKE_DL_LIBS})
-target_compile_options(netfall_viz PRIVATE -Wall -Wextra)
 # VTK's object factories (OpenGL2 renderer, FreeType text) register through autoinit.
 vtk_module_autoinit(TARGETS netfall_viz MODULES ${VTK_LIBRARIES})
 

@@ -35,6 +35,13 @@ namespace fs = std::filesystem;
 
 namespace {
 
+nf::ReportOptions options_for(const std::string& test) {
+  nf::ReportOptions o;
+  o.test = test;
+  return o;
+}
+
+
 // A small barrier with every component a check needs; the block is launched twice (SEL).
 const char* kMiniScene = R"TOML([meta]
 name = "mini_barrier"
@@ -625,7 +632,7 @@ TEST(Reports, MissingRunFileFailsClearlyAndWritesNothing) {
   expect_failure(f, {"run.h5", "not found"});
   Folder g(runs().mini, true, /*summary=*/false);
   expect_failure(g, {"summary.json", "not found"});
-  expect_failure(Folder(runs().mini), {"unknown test 'XYZ'"}, nf::ReportOptions{"XYZ", {}});
+  expect_failure(Folder(runs().mini), {"unknown test 'XYZ'"}, options_for("XYZ"));
 }
 
 TEST(Reports, CorruptRunFileFailsClearlyAndWritesNothing) {
@@ -652,7 +659,7 @@ TEST(Reports, RewritesInPlace) {
   Folder f(runs().net);
   spit(f.path() / "dossier.html", "old");
   spit(f.path() / "dossier.pdf", "old");
-  const nf::ReportResult res = nf::write_reports(f.path().string(), nf::ReportOptions{"MEL", {}});
+  const nf::ReportResult res = nf::write_reports(f.path().string(), options_for("MEL"));
   EXPECT_GT(fs::file_size(res.html), 10000u);
   EXPECT_GT(fs::file_size(res.pdf), 10000u);
   EXPECT_NE(slurp(res.html).find("MEL (maximum energy level)"), std::string::npos);

@@ -36,7 +36,9 @@ TEST(AccuracyStudy, DefaultSweepRunsFromATenthOfTheStepToTheCriticalOne) {
     if (s.group == "dt") {
       ++steps;
       for (const std::string& x : s.sets)  // never above 0.9 of the estimate
-        if (x.rfind("solver.dt=", 0) == 0) EXPECT_LE(std::stod(x.substr(10)), 0.9 * crit * (1 + 1e-9)) << x;
+        if (x.rfind("solver.dt=", 0) == 0) {
+          EXPECT_LE(std::stod(x.substr(10)), 0.9 * crit * (1 + 1e-9)) << x;
+        }
     }
     if (s.group == "mass scaling") {
       ++scaled;

@@ -158,7 +158,9 @@ TEST(BarrierScenes, BarrierABuildsWithThePublishedValues) {
     }
     for (int k = 1; k < m.sliding.count[c]; ++k) {
       const int node = m.sliding.n0[m.sliding.first[c] + k];
-      if (m.nodes.kind[node] == NodeKind::kNet) EXPECT_DOUBLE_EQ(m.sliding.mu[m.sliding.first[c] + k], 0.3);
+      if (m.nodes.kind[node] == NodeKind::kNet) {
+        EXPECT_DOUBLE_EQ(m.sliding.mu[m.sliding.first[c] + k], 0.3);
+      }
     }
   }
   // The seam variant: no shackles, the four devices on the seams, 14 devices in all.

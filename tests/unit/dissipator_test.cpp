@@ -516,7 +516,9 @@ TEST(DissipatorDynamic, SofteningDeviceStaysStableAndTheLedgerCloses) {
       EXPECT_LE(r.x_abs_max, 1.0 + 0.8 + amp * 1.01);
       EXPECT_EQ(r.s.dissipator.plastic[0], 0.8);
     }
-    if (std::string(c.label) == "exhausted") EXPECT_EQ(r.s.dissipator.broken[0], 1);
+    if (std::string(c.label) == "exhausted") {
+      EXPECT_EQ(r.s.dissipator.broken[0], 1);
+    }
   }
 }
 
@@ -695,7 +697,9 @@ TEST(DissipatorKernel, CostPerDeviceStep) {
     std::printf("[dissipator] force kernel, %s: %.2f ns per device-step (100,000 devices, best of 3 x %d)\n",
                 label[mode], best, reps);
     EXPECT_TRUE(std::isfinite(s.energy.brakes));
-    if (mode > 0) EXPECT_GT(s.energy.brakes, 0);
+    if (mode > 0) {
+      EXPECT_GT(s.energy.brakes, 0);
+    }
   }
   // Reference on the same machine and load: the cable kernel on the same chain of bars.
   {

@@ -107,7 +107,9 @@ TEST(Post, MassAndInertiaFromTheScene) {
     EXPECT_EQ(s.inv_mass[idx], 0.0) << n;
   }
   for (int i = 0; i < m.nodes.size(); ++i)
-    if (m.nodes.name[i] == "B.mid") EXPECT_NEAR((s.x[i] - Vec3(5, 0, 2.0)).norm(), 0, 1e-12);
+    if (m.nodes.name[i] == "B.mid") {
+      EXPECT_NEAR((s.x[i] - Vec3(5, 0, 2.0)).norm(), 0, 1e-12);
+    }
   // Hanging straight down (the orientation from +z is a half turn).
   const Model h = model_from("[solver]\ndt = 1e-4\n" + post_table("C", kBarrierA, "base = [0, 0, 0]\ndirection = [0, 0, -2]") +
                              "[[phase]]\nname = \"p\"\nduration = 0.01\n");

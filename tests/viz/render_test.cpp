@@ -175,7 +175,9 @@ void expect_good_picture(const std::string& file, const std::string& what, bool 
   EXPECT_GT(box[1] - box[0], 0.4) << what << ": the barrier spans less than 40 % of the width";
   EXPECT_GT(0.5 * (box[0] + box[1]), 0.25) << what << ": the barrier is off to the left";
   EXPECT_LT(0.5 * (box[0] + box[1]), 0.65) << what << ": the barrier is off to the right";
-  if (centre) EXPECT_GT(coverage(p, 0.35, 0.65, 0.35, 0.65), 0.05) << what << ": nothing in the middle";
+  if (centre) {
+    EXPECT_GT(coverage(p, 0.35, 0.65, 0.35, 0.65), 0.05) << what << ": nothing in the middle";
+  }
   EXPECT_GT(border_background(p), 0.9) << what << ": the scene touches the border (clipped?)";
 }
 
