@@ -11,7 +11,7 @@
 #include "procedures/runner.h"
 #include "progress.h"
 #include "scene/reader.h"
-#include "step/stable_dt.h"
+#include "model/stable_dt.h"
 
 namespace {
 

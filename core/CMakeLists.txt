@@ -15,8 +15,8 @@ add_library(netfall_core
   components/boulder.cpp
   contact/contact.cpp
   step/step.cpp
-  step/stable_dt.cpp
-  step/mass_scaling.cpp
+  model/stable_dt.cpp
+  model/mass_scaling.cpp
   studies/accuracy.cpp
   studies/sensitivity.cpp
   step/energy.cpp

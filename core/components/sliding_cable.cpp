@@ -22,7 +22,7 @@
 #include <limits>
 
 #include "components/cable.h"
-#include "step/stable_dt.h"
+#include "model/stable_dt.h"
 
 namespace nf::sliding_cable {
 

@@ -7,8 +7,8 @@
 #include "components/sliding_cable.h"
 #include "contact/contact.h"
 #include "scene/scene.h"
-#include "step/mass_scaling.h"
-#include "step/stable_dt.h"
+#include "model/mass_scaling.h"
+#include "model/stable_dt.h"
 
 namespace nf {
 

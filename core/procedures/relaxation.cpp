@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "components/post.h"
-#include "step/stable_dt.h"
+#include "model/stable_dt.h"
 
 namespace nf {
 

@@ -15,7 +15,7 @@
 #include "model/builder.h"
 #include "procedures/runner.h"
 #include "scene/reader.h"
-#include "step/stable_dt.h"
+#include "model/stable_dt.h"
 
 namespace nf {
 namespace {

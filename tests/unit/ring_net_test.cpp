@@ -34,7 +34,7 @@
 #include "procedures/runner.h"
 #include "scene/reader.h"
 #include "step/energy.h"
-#include "step/stable_dt.h"
+#include "model/stable_dt.h"
 #include "step/step.h"
 
 namespace nf {

@@ -15,7 +15,7 @@
 #include "scene_snippets.h"
 #include "scene/reader.h"
 #include "step/energy.h"
-#include "step/stable_dt.h"
+#include "model/stable_dt.h"
 #include "step/step.h"
 
 namespace {

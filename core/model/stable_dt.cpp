@@ -1,4 +1,4 @@
-#include "step/stable_dt.h"
+#include "model/stable_dt.h"
 
 #include <cmath>
 

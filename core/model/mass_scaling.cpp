@@ -1,8 +1,8 @@
-#include "step/mass_scaling.h"
+#include "model/mass_scaling.h"
 
 #include <cmath>
 
-#include "step/stable_dt.h"
+#include "model/stable_dt.h"
 
 namespace nf {
 
