@@ -67,6 +67,28 @@ Outcome run_case(const char* name, const Model& m) {
   return o;
 }
 
+// The reference: barrier_small as it stands (5 kJ at the centre), run once for the cases
+// that compare with it.
+const Outcome& central() {
+  static const Outcome o = [] {
+    Outcome c;
+    c.r = run(build("", {}), RunOptions{});
+    return c;
+  }();
+  return o;
+}
+
+const nlohmann::json& impact(const Outcome& o) { return o.r.summary["phases"][1]; }
+double post_load(const Outcome& o, const char* post) {
+  return impact(o)["posts"][post]["max_compression_N"].get<double>();
+}
+double devices(const Outcome& o, std::initializer_list<const char*> names) {  // [m] summed
+  double sum = 0;
+  for (const char* n : names) sum += impact(o)["devices"][n].get<double>();
+  return sum;
+}
+double energy(const Outcome& o, const char* term) { return impact(o)["energy"].value(term, 0.0); }
+
 // Twice the energy with short strokes: every device reaches its stroke and blocks (K3).
 TEST(Hard, TwiceTheEnergyDrivesTheBrakesToBlockage) {
   std::vector<std::string> sets = {"phase.1.speed=14.142"};
@@ -95,28 +117,49 @@ TEST(Hard, WeakRingsTornAndBlockThrough) {
   EXPECT_NE(o.warnings.find("went through the barrier"), std::string::npos) << o.warnings;
 }
 
+// Next to P1 the block is held in less depth than at the centre and P1 carries more
+// than P2.
 TEST(Hard, ImpactNextToAPost) {
-  run_case("next to a post", build("", {"phase.1.target=[0.25, 0.0, 0.55]"}));
+  const Outcome o = run_case("next to a post", build("", {"phase.1.target=[0.25, 0.0, 0.55]"}));
+  EXPECT_TRUE(impact(o)["boulder_stopped"].get<bool>());
+  EXPECT_LT(impact(o)["max_deflection_m"].get<double>(), impact(central())["max_deflection_m"].get<double>());
+  EXPECT_GT(post_load(o, "P1"), post_load(o, "P2"));
 }
 
+// At the top edge the block is held and the upper cable's devices work more than the
+// lower cable's.
 TEST(Hard, ImpactOnTheTopEdge) {
-  run_case("top edge", build("", {"phase.1.target=[1.25, 0.0, 1.05]"}));
+  const Outcome o = run_case("top edge", build("", {"phase.1.target=[1.25, 0.0, 1.05]"}));
+  EXPECT_TRUE(impact(o)["boulder_stopped"].get<bool>());
+  EXPECT_FALSE(impact(o)["boulder_passed"].get<bool>());
+  EXPECT_GT(devices(o, {"UL", "UR"}), devices(o, {"LL", "LR"}));
 }
 
+// Frictionless sliding lets the cables feed the devices more, and what it books as
+// sliding friction is only the booking's own integration error (0.34 J here against
+// 692 J at mu = 0.3: under 0.1 % of it).
 TEST(Hard, FrictionlessSliding) {
-  run_case("frictionless (CENF)", build("", {"curtain=\"CENF\""}));
+  const Outcome o = run_case("frictionless (CENF)", build("", {"curtain=\"CENF\""}));
+  EXPECT_GT(energy(central(), "sliding_friction_J"), 0.01 * energy(central(), "external_J"));
+  EXPECT_LT(std::abs(energy(o, "sliding_friction_J")), 1e-3 * energy(central(), "sliding_friction_J"));
+  EXPECT_GT(devices(o, {"UL", "UR", "LL", "LR"}), devices(central(), {"UL", "UR", "LL", "LR"}));
 }
 
 TEST(Hard, FrictionOneOnEverySlidingCable) {
   std::vector<std::string> sets;
   for (int c = 0; c < 4; ++c) sets.push_back("sliding_cable." + std::to_string(c) + ".friction=1.0");
-  run_case("mu = 1", build("", sets));
+  const Outcome o = run_case("mu = 1", build("", sets));
+  // More friction, more of the energy in it and less through the devices.
+  EXPECT_GT(energy(o, "sliding_friction_J"), energy(central(), "sliding_friction_J"));
+  EXPECT_LT(devices(o, {"UL", "UR", "LL", "LR"}), devices(central(), {"UL", "UR", "LL", "LR"}));
 }
 
 // A ring bundle 20 times softer than steel wire: long tensile phase, big pocket.
 TEST(Hard, VerySoftRings) {
-  run_case("very soft rings", build("[[ring_type]]\nname = \"R275\"\ndiameter = 0.275\nwindings = 4\n"
-                                    "wire_diameter = 0.002\nultimate_tension = 23.3e3\nwire_youngs = 10e9\n", {}));
+  const Outcome o = run_case("very soft rings", build("[[ring_type]]\nname = \"R275\"\ndiameter = 0.275\nwindings = 4\n"
+                                                     "wire_diameter = 0.002\nultimate_tension = 23.3e3\nwire_youngs = 10e9\n", {}));
+  EXPECT_TRUE(impact(o)["boulder_stopped"].get<bool>());
+  EXPECT_EQ(impact(o)["rings_broken_phase"].get<int>(), 0);
 }
 
 // At 0.9 of the estimated critical step. The estimate takes the sliding segments at their
@@ -149,13 +192,21 @@ TEST(Hard, BlockSlidingAlongTheTopCable) {
   for (const char* k : {"target", "direction", "speed", "gap"}) ASSERT_TRUE(doc.erase(std::string("phase.1.") + k));
   doc.apply_override("phase.1.position=[0.3, 0.25, 1.1]");
   doc.apply_override("phase.1.velocity=[8.0, -0.5, 0.0]");
-  run_case("along the top cable", build_model(doc));
+  const Outcome o = run_case("along the top cable", build_model(doc));
+  // It runs along the barrier over the top, neither held nor through the net.
+  EXPECT_FALSE(impact(o)["boulder_stopped"].get<bool>());
+  EXPECT_FALSE(impact(o)["boulder_passed"].get<bool>());
+  EXPECT_GT(o.r.state.bx[0].x(), 1.0);
 }
 
 // A ball 3 m across on a 2.5 m x 1.1 m module.
 TEST(Hard, BlockLargerThanTheModule) {
-  run_case("larger than the module", build("", {"boulder.0.radius=1.5", "boulder.0.mass=500.0", "phase.1.speed=6.0",
-                                               "boulder.0.position=[1.25, 30.0, 0.55]"}));
+  const Outcome o = run_case("larger than the module", build("", {"boulder.0.radius=1.5", "boulder.0.mass=500.0",
+                                                                 "phase.1.speed=6.0", "boulder.0.position=[1.25, 30.0, 0.55]"}));
+  // It tears the net and goes through, and the run says so.
+  EXPECT_GT(impact(o)["rings_broken_phase"].get<int>(), 0);
+  EXPECT_TRUE(impact(o)["boulder_passed"].get<bool>());
+  EXPECT_NE(o.warnings.find("went through the barrier"), std::string::npos) << o.warnings;
 }
 
 // Fifteen launches with removal in between (the repeated-impact study, short holds).
