@@ -9,6 +9,7 @@
 #include "model/builder.h"
 #include "procedures/runner.h"
 #include "scene/reader.h"
+#include "studies/table_text.h"
 
 namespace nf::study {
 
@@ -22,25 +23,6 @@ std::string num(double x) {
 
 std::string dt_set(double dt) { return "solver.dt=" + num(dt); }
 
-// A number in a CSV cell; empty for NaN.
-std::string cell(double x) {
-  if (!std::isfinite(x)) return "";
-  char b[32];
-  std::snprintf(b, sizeof b, "%.9g", x);
-  return b;
-}
-
-std::string quote(const std::string& s) {
-  std::string q = "\"";
-  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return q + "\"";
-}
-
-std::string joined(const std::vector<std::string>& v) {
-  std::string s;
-  for (const std::string& x : v) s += (s.empty() ? "" : " ") + x;
-  return s;
-}
 
 nlohmann::json num_or_null(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
 
@@ -210,14 +192,14 @@ std::string to_csv(const std::vector<Outcome>& rows) {
   for (const std::string& k : keys) s += "," + k;
   s += "\n";
   for (const Outcome& o : rows) {
-    s += quote(o.setting.group) + "," + quote(o.setting.label) + "," + quote(joined(o.setting.sets)) + "," +
-         o.status + "," + cell(o.dt) + "," + cell(o.wall_s) + "," + cell(o.time_factor) + "," +
-         cell(o.balance_error) + "," + cell(o.added_mass_rel) + "," + cell(o.err_elongation) + "," +
-         cell(o.err_height) + "," + cell(o.err_sensors) + "," + cell(o.err_devices) + "," + cell(o.err_max) + "," +
+    s += csv_quote(o.setting.group) + "," + csv_quote(o.setting.label) + "," + csv_quote(joined(o.setting.sets)) + "," +
+         o.status + "," + csv_cell(o.dt) + "," + csv_cell(o.wall_s) + "," + csv_cell(o.time_factor) + "," +
+         csv_cell(o.balance_error) + "," + csv_cell(o.added_mass_rel) + "," + csv_cell(o.err_elongation) + "," +
+         csv_cell(o.err_height) + "," + csv_cell(o.err_sensors) + "," + csv_cell(o.err_devices) + "," + csv_cell(o.err_max) + "," +
          (o.reference ? "1" : "0") + "," + (o.pareto ? "1" : "0");
     for (const std::string& k : keys) {
       const auto it = o.values.find(k);
-      s += "," + (it == o.values.end() ? std::string() : cell(it->second));
+      s += "," + (it == o.values.end() ? std::string() : csv_cell(it->second));
     }
     s += "\n";
   }

@@ -9,29 +9,12 @@
 #include "model/builder.h"
 #include "procedures/runner.h"
 #include "scene/reader.h"
+#include "studies/table_text.h"
 
 namespace nf::study {
 
 namespace {
 
-std::string cell(double x) {
-  if (!std::isfinite(x)) return "";
-  char b[32];
-  std::snprintf(b, sizeof b, "%.9g", x);
-  return b;
-}
-
-std::string quote(const std::string& s) {
-  std::string q = "\"";
-  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return q + "\"";
-}
-
-std::string joined(const std::vector<std::string>& v) {
-  std::string s;
-  for (const std::string& x : v) s += (s.empty() ? "" : " ") + x;
-  return s;
-}
 
 double number_or(const nlohmann::json& j, const char* key, double def) {
   return j.contains(key) && j[key].is_number() ? j[key].get<double>() : def;
@@ -165,10 +148,10 @@ std::string to_csv(const std::vector<SensitivityRow>& rows) {
   for (const std::string& k : keys) s += "," + k;
   s += "\n";
   for (const SensitivityRow& r : rows) {
-    s += quote(r.name) + "," + quote(r.basis) + "," + quote(joined(r.sets)) + "," + r.status + "," + cell(r.wall_s);
+    s += csv_quote(r.name) + "," + csv_quote(r.basis) + "," + csv_quote(joined(r.sets)) + "," + r.status + "," + csv_cell(r.wall_s);
     for (const std::string& k : keys) {
       const auto it = r.values.find(k);
-      s += "," + (it == r.values.end() ? std::string() : cell(it->second));
+      s += "," + (it == r.values.end() ? std::string() : csv_cell(it->second));
     }
     s += "\n";
   }

@@ -74,8 +74,8 @@ struct OpCounts {
   double ring = 260;         // 6 linkages (elastoplastic bar ~35 each) + the perimeter loop
   // Geometry 15, capstan factor 45, start tensions 5, the runs' Newton (about 2.3 segment
   // iterations per solve x 10), the active-set passes (1.8 x 12), the committed values,
-  // safeguard, friction work and honesty check 50, forces 10 (session 6's run solver; the
-  // tridiagonal Newton before it: ~6 iterations x 40, 310 in all).
+  // safeguard, friction work and honesty check 50, forces 10 (the run solver; a
+  // tridiagonal Newton would take ~6 iterations x 40, 310 in all).
   double sliding_seg = 170;
   double contact_seg = 30;   // the boulder's distance test against a listed contact segment
   double contact_node = 8;   // per node: its displacement since the candidate list was built
