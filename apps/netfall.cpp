@@ -147,26 +147,24 @@ int main(int argc, char** argv) {
   CLI::App* accuracy = study->add_subcommand("accuracy", "error against wall time over time step, mass scaling, "
                                                          "sliding tolerance and ring law settings, and the "
                                                          "round-off floor");
-  accuracy->add_option("scene", scene, "scene file (TOML)")->required();
-  accuracy->add_option("--out", out, "study folder (default: runs/<scene>_accuracy)");
-  accuracy->add_option("--set", sets, "override a scene value for every setting (repeatable)");
-  accuracy->add_option("--only", only, "run only this group besides the reference (repeatable): dt, "
-                                       "\"mass scaling\", \"sliding solver\", \"ring law\", "
-                                       "round-off");
-  accuracy->add_flag("--force", force, "overwrite an existing study folder");
-  accuracy->add_flag("--quiet", quiet, "no progress output");
+  // The options every study takes: the scene, its folder, overrides, a selection.
+  auto study_options = [&](CLI::App* s, const std::string& folder, const std::string& only_what) {
+    s->add_option("scene", scene, "scene file (TOML)")->required();
+    s->add_option("--out", out, "study folder (default: runs/<scene>_" + folder + ")");
+    s->add_option("--set", sets, "override a scene value for every run (repeatable)");
+    s->add_option("--only", only, only_what);
+    s->add_flag("--force", force, "overwrite an existing study folder");
+    s->add_flag("--quiet", quiet, "no progress output");
+  };
+  study_options(accuracy, "accuracy", "run only this group besides the reference (repeatable): dt, \"mass scaling\", "
+                                      "\"sliding solver\", \"ring law\", round-off");
   bool recompute = false;
   accuracy->add_flag("--recompute", recompute, "no runs: read DIR/accuracy.json, compute its errors again, rewrite");
 
   CLI::App* sens_study = study->add_subcommand("sensitivity", "the scene run once per [[sensitivity]] entry "
                                                                "(an assumption the other way) against itself as "
                                                                "it stands");
-  sens_study->add_option("scene", scene, "scene file (TOML)")->required();
-  sens_study->add_option("--out", out, "study folder (default: runs/<scene>_sensitivity)");
-  sens_study->add_option("--set", sets, "override a scene value for every case (repeatable)");
-  sens_study->add_option("--only", only, "run only this [[sensitivity]] entry besides the scene (repeatable)");
-  sens_study->add_flag("--force", force, "overwrite an existing study folder");
-  sens_study->add_flag("--quiet", quiet, "no progress output");
+  study_options(sens_study, "sensitivity", "run only this [[sensitivity]] entry besides the scene (repeatable)");
 
   try {
     app.parse(argc, argv);
