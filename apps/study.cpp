@@ -122,10 +122,10 @@ int cmd_study_sensitivity(const std::string& scene, std::string out, const std::
     const std::vector<study::SensitivityRow> rows = study::run_sensitivity(scene, sets, only, scene_file_text, on);
     const fs::path dir(out);
     write_text_atomic((dir / "sensitivity.csv").string(), study::to_csv(rows));
-    char hash[32];
-    std::snprintf(hash, sizeof hash, "%016llx", static_cast<unsigned long long>(study::text_hash(scene_file_text)));
-    write_json_atomic((dir / "sensitivity.json").string(),
-                      {{"scene", scene}, {"overrides", sets}, {"scene_file_fnv1a", hash}, {"cases", study::to_json(rows)}});
+    write_json_atomic((dir / "sensitivity.json").string(), {{"scene", scene},
+                                                            {"overrides", sets},
+                                                            {"scene_file_fnv1a", study::text_hash(scene_file_text)},
+                                                            {"cases", study::to_json(rows)}});
     std::printf("%-36s %-10s %9s %9s %6s %9s %9s\n", "case", "status", "elong [m]", "h_R [m]", "held", "devices", "net kJ");
     for (const study::SensitivityRow& r : rows) {
       auto v = [&](const char* k, double scale) {

@@ -143,8 +143,7 @@ void read_sensitivity(const std::string& file, const std::string& scene_file_tex
   const nlohmann::json j = read_json(file);
   if (!j.is_object() || !j.contains("cases") || !j.contains("scene_file_fnv1a"))
     throw std::runtime_error(file + ": not a netfall sensitivity study (no 'cases' or 'scene_file_fnv1a')");
-  char hash[32];
-  std::snprintf(hash, sizeof hash, "%016llx", static_cast<unsigned long long>(study::text_hash(scene_file_text)));
+  const std::string hash = study::text_hash(scene_file_text);
   if (j["scene_file_fnv1a"] != hash)
     throw std::runtime_error(file + ": the study was made on another scene file (FNV-1a " +
                              j["scene_file_fnv1a"].get<std::string>() + ", the run's " + hash + ")");

@@ -9,6 +9,7 @@
 #include "model/builder.h"
 #include "procedures/runner.h"
 #include "scene/reader.h"
+#include "studies/scene_runs.h"
 #include "studies/table_text.h"
 
 namespace nf::study {
@@ -102,14 +103,12 @@ std::vector<Outcome> run_accuracy(const std::string& scene, const std::vector<st
     std::vector<std::string> sets = base_sets;
     sets.insert(sets.end(), o.setting.sets.begin(), o.setting.sets.end());
     try {
-      SceneDoc doc = SceneDoc::parse(text, file);
-      for (const std::string& set : sets) doc.apply_override(set);
-      const Model m = build_model(doc);
+      const Model m = model_with(text, file, sets);
       o.dt = m.dt;
       o.added_mass_rel = m.mass_scaling.added_rel;
       const RunResult r = run(m, RunOptions{});
       const nlohmann::json& j = r.summary;
-      o.status = r.completed ? "completed" : (r.unstable ? "unstable" : "stopped");
+      o.status = status_of(r);
       o.message = r.message;
       o.wall_s = j.value("wall_s", 0.0);
       o.time_factor = j.value("time_factor", 0.0);

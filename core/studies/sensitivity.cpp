@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <set>
 #include <stdexcept>
@@ -9,12 +10,12 @@
 #include "model/builder.h"
 #include "procedures/runner.h"
 #include "scene/reader.h"
+#include "studies/scene_runs.h"
 #include "studies/table_text.h"
 
 namespace nf::study {
 
 namespace {
-
 
 double number_or(const nlohmann::json& j, const char* key, double def) {
   return j.contains(key) && j[key].is_number() ? j[key].get<double>() : def;
@@ -22,10 +23,12 @@ double number_or(const nlohmann::json& j, const char* key, double def) {
 
 }  // namespace
 
-uint64_t text_hash(const std::string& text) {
+std::string text_hash(const std::string& text) {
   uint64_t h = 14695981039346656037ull;
   for (unsigned char c : text) h = (h ^ c) * 1099511628211ull;
-  return h;
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+  return hex;
 }
 
 std::map<std::string, double> sensitivity_values(const nlohmann::json& summary) {
@@ -75,12 +78,7 @@ std::vector<SensitivityRow> run_sensitivity(const std::string& scene, const std:
   // The file is read once: every case runs the same scene even if the file changes.
   const SceneDoc original = SceneDoc::load(scene);
   const std::string text = original.text(), file = original.file();
-  auto model_of = [&](const std::vector<std::string>& sets) {
-    SceneDoc doc = SceneDoc::parse(text, file);
-    for (const std::string& set : sets) doc.apply_override(set);
-    return build_model(doc);
-  };
-  const Model base = model_of(base_sets);
+  const Model base = model_with(text, file, base_sets);
   scene_file_text = base.scene_file_text;
   std::vector<SensitivityRow> rows(1);
   rows[0].name = "scene as it stands";
@@ -95,9 +93,10 @@ std::vector<SensitivityRow> run_sensitivity(const std::string& scene, const std:
     std::vector<std::string> sets = base_sets;
     sets.insert(sets.end(), r.sets.begin(), r.sets.end());
     try {
-      const Model m = i == 0 ? base : model_of(sets);
-      const RunResult res = run(m, RunOptions{});
-      r.status = res.completed ? "completed" : (res.unstable ? "unstable" : "stopped");
+      Model alternative;
+      if (i > 0) alternative = model_with(text, file, sets);
+      const RunResult res = run(i == 0 ? base : alternative, RunOptions{});
+      r.status = status_of(res);
       r.message = res.message;
       r.wall_s = res.summary.value("wall_s", 0.0);
       if (res.completed) r.values = sensitivity_values(res.summary);

@@ -4,7 +4,6 @@
 // in what a barrier engineer reads off a test: maximum elongation, residual height,
 // whether the block was held, where the first launch's energy went, the dissipators'
 // total elongation and the largest post compression. The dossier shows the table.
-#include <cstdint>
 #include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -28,9 +27,9 @@ struct SensitivityRow {
   std::map<std::string, double> values;
 };
 
-// FNV-1a of a text: stamps the study with the scene it ran, so a dossier can tell whether
-// the table belongs to its run.
-uint64_t text_hash(const std::string& text);
+// FNV-1a of a text, as 16 hex digits: stamps the study with the scene file it ran, so a
+// dossier can tell whether the table belongs to its run.
+std::string text_hash(const std::string& text);
 
 // What a run's summary says, in the row's value names (empty when no launch).
 std::map<std::string, double> sensitivity_values(const nlohmann::json& summary);
