@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "dossier.h"
-#include "format.h"
+#include "base/format.h"
 
 namespace nf::report {
 

@@ -9,7 +9,7 @@
 #include <regex>
 
 #include "figures.h"
-#include "format.h"
+#include "base/format.h"
 
 namespace nf::report {
 
@@ -345,7 +345,7 @@ Document make_document(const Dossier& d) {
 
   // 2 Kit description.
   B.section("kit", "2", "Kit description");
-  B.para("The kit as simulated, read from the scene file stored in run.h5" +
+  B.para("The kit as simulated: its components as the run built them, its set-up from the scene stored in run.h5" +
          (d.scene_path.empty() ? std::string(".") : " (" + d.scene_path + ").") +
          (d.scene_description.empty() ? "" : " Scene description: \"" + d.scene_description + "\"."));
   if (d.model_counts.is_object() && !d.model_counts.empty()) {
@@ -356,23 +356,26 @@ Document make_document(const Dossier& d) {
         s += std::string(first ? " " : ", ") + std::to_string(it->get<long long>()) + " " + it.key(), first = false;
     B.para(s + ".");
   }
-  if (!d.kit.parsed) {
-    B.note("The scene text could not be read (" + d.kit.parse_error + "): the components are not listed.", "warn");
+  if (d.kit.components.empty()) {
+    B.note(
+        "summary.json lists no components (its \"kit\" rows are missing: the run was written by an older "
+        "netfall): the components are not listed.",
+        "warn");
   } else {
-    TableBlock& t = B.table("Components of the kit (from the scene)",
+    TableBlock& t = B.table("Components of the kit (as built from the scene)",
                             {"Component", "Name", "Quantity", "Specification"}, {1.5, 1.2, 0.9, 5.0});
     for (const Component& k : d.kit.components)
       t.rows.push_back({r(k.kind, "strong"), c(k.name), c(k.quantity), r(k.spec)});
+  }
+  if (!d.kit.sensors.empty()) {
+    TableBlock& s = B.table("Measuring points (force sensors)", {"Sensor", "On", "Measures"}, {1.5, 2.5, 2.5});
+    for (const SensorInfo& si : d.kit.sensors) s.rows.push_back({c(si.name, "strong"), c(si.on), c(si.what)});
+  }
+  if (!d.kit.parsed) {
+    B.note("The scene text could not be read (" + d.kit.parse_error + "): the test set-up is not described.", "warn");
+  } else {
     if (!d.kit.other.empty())
-      B.para("Scene tables this dossier does not describe: " + [&] {
-        std::string s;
-        for (size_t i = 0; i < d.kit.other.size(); ++i) s += (i ? ", " : "") + d.kit.other[i];
-        return s;
-      }() + ".");
-    if (!d.kit.sensors.empty()) {
-      TableBlock& s = B.table("Measuring points (force sensors)", {"Sensor", "On", "Measures"}, {1.5, 2.5, 2.5});
-      for (const SensorInfo& si : d.kit.sensors) s.rows.push_back({c(si.name, "strong"), c(si.on), c(si.what)});
-    }
+      B.para("Scene tables this dossier does not describe: " + fmt::names(d.kit.other, d.kit.other.size()) + ".");
     B.para("**Heights.** " + d.kit.measures);
     B.para("**Contact.** " + d.kit.contact + ".");
   }
@@ -766,10 +769,10 @@ Document make_document(const Dossier& d) {
       "solver from the scene data; no physical test was made. Component laws and their parameters are the scene's "
       "(built-in ring types are calibrated assumptions: docs/models/ring_net.md).");
   a.push_back(
-      "The kit description and the launch data come from the scene text stored in run.h5. Overrides given with "
-      "--set are not stored there: the launch energy is therefore cross-checked against the run's energy ledger "
-      "(energy brought by the launch less the potential energy of placing the block), and the ledger value is "
-      "used when they differ by more than 2 %.");
+      "The components are described as the run built them (summary.json); the test set-up and the launch data "
+      "come from the scene text as run (with its --set overrides), stored in run.h5. The launch energy is "
+      "cross-checked against the run's energy ledger (energy brought by the launch less the potential energy of "
+      "placing the block), and the ledger value is used when they differ by more than 2 %.");
   if (!d.kit.variants.empty()) {
     std::string v;
     for (const Kit::Variant& k : d.kit.variants) {

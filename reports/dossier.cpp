@@ -10,7 +10,7 @@
 #include <regex>
 #include <stdexcept>
 
-#include "format.h"
+#include "base/format.h"
 #include "histories.h"
 #include "io/json_file.h"
 #include "io/run_file.h"
@@ -137,6 +137,34 @@ std::vector<EnergyShare> energy_split(const nlohmann::json& sp, const Launch& L,
   return out;
 }
 
+// The components' kit rows (summary.json "kit", ComponentKind::describe), with the facts
+// the checks compute with: the blocks, the net's ring opening, the devices' order.
+void read_kit_rows(const nlohmann::json& s, Dossier& d) {
+  if (!s.contains("kit") || !s["kit"].is_array()) return;
+  for (const auto& row : s["kit"]) {
+    if (!row.is_object()) continue;
+    d.kit.components.push_back({jstr(row, "kind"), jstr(row, "name"), jstr(row, "count"), jstr(row, "spec")});
+    const std::string table = jstr(row, "table");
+    const nlohmann::json& v = row.contains("values") ? row["values"] : nlohmann::json::object();
+    if (table == "ring_net") {
+      if (const Opt D = jnum(v, "opening_m"); D && (!d.kit.ring_opening_m || *D < *d.kit.ring_opening_m))
+        d.kit.ring_opening_m = D;
+    } else if (table == "dissipator") {
+      d.kit.devices.push_back(jstr(row, "name"));
+    } else if (table == "boulder") {
+      BlockInfo b;
+      b.name = jstr(row, "name");
+      b.edge = jnum(v, "edge_m");
+      b.shape = b.edge ? "etag" : "sphere";
+      b.radius = jnum(v, "radius_m");
+      b.bevel = jnum(v, "bevel");
+      b.min_size_m = jnum(v, "min_size_m");
+      b.mass = jnum(v, "mass_kg").value_or(0);
+      d.blocks.push_back(b);
+    }
+  }
+}
+
 }  // namespace
 
 // The study of --sensitivity, refused when it was made on another scene file than the run's.
@@ -224,26 +252,14 @@ Dossier build_dossier(const std::string& run_dir, const ReportOptions& o) {
     d.kit.parse_error = "run.h5 holds no scene_text attribute";
   else
     read_scene(d.scene_text, d, specs);
-  // Sensors as run.h5 describes them (their kind, element and quantity); a file written
-  // before it did keeps the scene reading's guess.
+  // Sensors as run.h5 describes them (their kind, element and quantity).
   {
     const std::vector<std::string> names = r.sensor_names(), on = r.sensor_strings("targets"),
                                    what = r.sensor_strings("quantities");
-    if (!names.empty() && !what.empty() && !what[0].empty()) {
-      d.kit.sensors.clear();
-      for (size_t i = 0; i < names.size(); ++i)
-        d.kit.sensors.push_back({names[i], i < on.size() ? on[i] : "", i < what.size() ? what[i] : ""});
-    }
+    for (size_t i = 0; i < names.size(); ++i)
+      d.kit.sensors.push_back({names[i], i < on.size() ? on[i] : "", i < what.size() ? what[i] : ""});
   }
-  // The kinds that describe themselves (ComponentKind::describe) add their rows; their scene
-  // tables are then no "other" section.
-  if (s.contains("kit") && s["kit"].is_array())
-    for (const auto& row : s["kit"]) {
-      if (!row.is_object()) continue;
-      d.kit.components.push_back({jstr(row, "kind"), jstr(row, "name"), jstr(row, "count"), jstr(row, "spec")});
-      const std::string table = jstr(row, "table");
-      std::erase_if(d.kit.other, [&](const std::string& o) { return !table.empty() && o.rfind(table + " (", 0) == 0; });
-    }
+  read_kit_rows(s, d);
   if (d.scene_name.empty()) d.scene_name = fs::path(d.scene_path.empty() ? run_dir : d.scene_path).stem().string();
 
   // Phases.
@@ -351,19 +367,12 @@ Dossier build_dossier(const std::string& run_dir, const ReportOptions& o) {
   }
   g.pretest = shape_at(r, ref);
   {
-    std::map<std::string, int> idx;
-    for (size_t i = 0; i < g.node_names.size(); ++i) idx[g.node_names[i]] = static_cast<int>(i);
-    std::vector<std::array<int, 2>> dev_segs;
-    for (size_t e = 0; e < g.segments.size() && e < g.segment_kind.size(); ++e)
-      if (g.segment_kind[e] == 3) dev_segs.push_back(g.segments[e]);
-    for (size_t k = 0; k < d.kit.device_points.size(); ++k) {
-      const auto& [name, pts] = d.kit.device_points[k];
-      auto a = idx.find(pts[0]), b = idx.find(pts[1]);
-      if (a != idx.end() && b != idx.end())
-        g.devices.push_back({name, {a->second, b->second}});
-      else if (k < dev_segs.size())
-        g.devices.push_back({name, dev_segs[k]});
-    }
+    // Device k is the k-th segment of kind "dissipator" (one per device, in build order,
+    // the order of the kit rows).
+    const std::vector<std::string> kind = r.segment_kind_name();
+    size_t k = 0;
+    for (size_t e = 0; e < g.segments.size() && e < kind.size(); ++e)
+      if (kind[e] == "dissipator" && k < d.kit.devices.size()) g.devices.push_back({d.kit.devices[k++], g.segments[e]});
   }
   // Blocks: mass and shape as the run has them.
   for (BlockInfo& b : d.blocks)
@@ -551,9 +560,7 @@ Dossier build_dossier(const std::string& run_dir, const ReportOptions& o) {
     // Keep the scene's order of devices (the summary sorts names).
     std::stable_sort(L.devices.begin(), L.devices.end(), [&](const DeviceResult& a, const DeviceResult& b) {
       auto pos = [&](const std::string& n) {
-        for (size_t k = 0; k < d.kit.device_points.size(); ++k)
-          if (d.kit.device_points[k].first == n) return k;
-        return d.kit.device_points.size();
+        return static_cast<size_t>(std::find(d.kit.devices.begin(), d.kit.devices.end(), n) - d.kit.devices.begin());
       };
       return pos(a.name) < pos(b.name);
     });

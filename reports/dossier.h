@@ -45,11 +45,9 @@ struct Kit {
     std::string name, value;
     std::vector<std::string> values;  // every value the scene offers
   };
-  std::vector<Variant> variants;  // the scene's [variants] choices
-  Opt ring_opening_m;             // ring diameter of the net (mesh opening) [m]
-  std::string ring_type;
-  // Each dissipator's two end points, by name, in scene order.
-  std::vector<std::pair<std::string, std::array<std::string, 2>>> device_points;
+  std::vector<Variant> variants;     // the scene's [variants] choices
+  Opt ring_opening_m;                // ring diameter of the net (mesh opening) [m]
+  std::vector<std::string> devices;  // the dissipators' names, in build order
 };
 
 // How a block is launched, as the scene states it.

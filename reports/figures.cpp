@@ -25,7 +25,7 @@
 #include <cmath>
 #include <limits>
 
-#include "format.h"
+#include "base/format.h"
 #include "histories.h"
 
 namespace nf::report {

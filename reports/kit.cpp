@@ -1,4 +1,5 @@
-// The kit description, the blocks and the launches, from the scene text stored in run.h5.
+// The test set-up and the launches, from the scene text stored in run.h5 (the components
+// describe themselves in summary.json, ComponentKind::describe).
 // The scene was validated by the run; this reads it tolerantly (a key it does not know is
 // listed, never an error), so an older or newer scene still gives a dossier.
 #include <cmath>
@@ -6,7 +7,8 @@
 #include <toml++/toml.h>
 
 #include "dossier.h"
-#include "format.h"
+#include "base/format.h"
+#include "components/registry.h"
 #include "scene/reader.h"
 
 namespace nf::report {
@@ -53,41 +55,6 @@ std::vector<const toml::table*> tables(const toml::table& root, const char* key)
   return out;
 }
 
-std::string route(const std::vector<std::string>& pts, size_t max_shown = 6) {
-  std::string s;
-  for (size_t i = 0; i < pts.size(); ++i) {
-    if (pts.size() > max_shown && i == max_shown - 2) {
-      s += " \u2192 \u2026 (" + std::to_string(pts.size() - max_shown + 1) + " more)";
-      i = pts.size() - 1;
-    }
-    if (!s.empty()) s += " \u2192 ";
-    s += pts[i];
-  }
-  return s;
-}
-
-std::string names(const std::vector<std::string>& v, size_t max_shown = 6) {
-  std::string s;
-  for (size_t i = 0; i < v.size() && i < max_shown; ++i) s += (i ? ", " : "") + v[i];
-  if (v.size() > max_shown) s += ", \u2026";
-  return s;
-}
-
-// Cable section keys shared by [[cable]], [[cable_grid]] and [[sliding_cable]].
-std::string section(const toml::table& t) {
-  std::string s;
-  const Opt d = num(t["diameter"]);
-  if (d) s += "\u00d8 " + fmt::fixed(*d * 1e3, 1) + " mm";
-  const Opt a = num(t["area"]);
-  const double area = a ? *a : (d ? M_PI * *d * *d / 4 : 0);
-  if (area > 0) s += ", A = " + fmt::sig(area * 1e6, 3) + " mm\u00b2";
-  s += ", E = " + fmt::pascal(num(t["youngs_modulus"]).value_or(100e9));
-  if (const Opt ld = num(t["linear_density"])) s += ", " + fmt::sig(*ld, 3) + " kg/m";
-  const double pre = num(t["pretension"]).value_or(0);
-  s += ", pretension " + (pre > 0 ? fmt::kN(pre, 1) : std::string("none"));
-  return s;
-}
-
 }  // namespace
 
 void read_scene(const std::string& text, Dossier& d, std::vector<LaunchSpec>& launches) {
@@ -109,165 +76,6 @@ void read_scene(const std::string& text, Dossier& d, std::vector<LaunchSpec>& la
   d.sensitivity_entries = static_cast<int>(tables(root, "sensitivity").size());
   if (auto g = vec3(root["solver"]["gravity"])) d.gravity = *g;
 
-  // Posts.
-  for (const toml::table* t : tables(root, "post")) {
-    const toml::table& p = *t;
-    std::string spec = "L = " + fmt::m(num(p["length"]).value_or(0), 2);
-    const Opt D = num(p["outer_diameter"]), w = num(p["wall"]);
-    if (D && w) spec += ", tube \u00d8 " + fmt::fixed(*D * 1e3, 1) + " \u00d7 " + fmt::fixed(*w * 1e3, 1) + " mm";
-    spec += ", E = " + fmt::pascal(num(p["youngs_modulus"]).value_or(200e9));
-    spec += ", base " + str(p["base_condition"], "hinged");
-    if (const Opt inc = num(p["inclination"]))
-      spec += ", inclined " + fmt::fixed(*inc, 1) + "\u00b0 (azimuth " + fmt::fixed(num(p["azimuth"]).value_or(0), 1) +
-              "\u00b0)";
-    if (const toml::array* at = p["attach"].as_array()) {
-      std::vector<std::string> an;
-      for (const toml::node& n : *at)
-        if (const toml::table* a = n.as_table())
-          an.push_back(str((*a)["name"]) + " at " + fmt::m(num((*a)["height"]).value_or(0), 2));
-      if (!an.empty()) spec += "; attachments " + names(an, 4);
-    }
-    kit.components.push_back({"Post", str(p["name"]), "1", spec});
-  }
-  // Ring types and nets.
-  std::map<std::string, const toml::table*> ring_types;
-  for (const toml::table* t : tables(root, "ring_type")) {
-    const toml::table& r = *t;
-    ring_types[str(r["name"])] = t;
-    std::string spec = "D = " + fmt::mm(num(r["diameter"]).value_or(0), 0);
-    if (const Opt wd = num(r["wire_diameter"]))
-      spec += ", " + std::to_string(r["windings"].value<int64_t>().value_or(0)) + " windings of \u00d8 " +
-              fmt::fixed(*wd * 1e3, 1) + " mm wire";
-    if (const Opt tu = num(r["ultimate_tension"])) spec += ", ultimate ring tension " + fmt::force(*tu);
-    spec += ", wire E = " + fmt::pascal(num(r["wire_youngs"]).value_or(200e9));
-    kit.components.push_back({"Ring type", str(r["name"]), "\u2014", spec});
-  }
-  for (const toml::table* t : tables(root, "ring_net")) {
-    const toml::table& r = *t;
-    const int64_t rows = r["rows"].value<int64_t>().value_or(0), per = r["rings_per_row"].value<int64_t>().value_or(0);
-    const std::string type = str(r["type"]);
-    std::string spec = "type " + type;
-    double D = 0;
-    if (auto it = ring_types.find(type); it != ring_types.end()) {
-      D = num((*it->second)["diameter"]).value_or(0);
-    } else if (type == "R275" || type == "R350") {
-      D = type == "R275" ? 0.275 : 0.350;
-      spec += " (built-in type)";
-    }
-    if (D > 0) {
-      spec += ", ring D = " + fmt::mm(D);
-      if (!kit.ring_opening_m || D < *kit.ring_opening_m) kit.ring_opening_m = D, kit.ring_type = type;
-    }
-    spec += ", " + std::to_string(rows) + " rows \u00d7 " + std::to_string(per) + " rings";
-    if (D > 0) {
-      const double pitch = D / std::sqrt(2.0);
-      spec += ", about " + fmt::fixed(2 * per * pitch, 2) + " m \u00d7 " + fmt::fixed(rows * pitch, 2) + " m";
-    }
-    kit.components.push_back({"Ring net", str(r["name"]), std::to_string(rows * per) + " rings", spec});
-  }
-  // Cables.
-  for (const toml::table* t : tables(root, "cable")) {
-    const toml::table& c = *t;
-    kit.components.push_back({"Cable", str(c["name"]), "1", section(c) + "; route " + route(strings(c["points"]))});
-  }
-  for (const toml::table* t : tables(root, "sliding_cable")) {
-    const toml::table& c = *t;
-    std::string spec = section(c) + ", capstan friction \u03bc = " + fmt::fixed(num(c["friction"]).value_or(0.3), 2);
-    spec += "; route " + route(strings(c["points"]));
-    const auto pinned = strings(c["pinned"]);
-    if (!pinned.empty()) spec += "; pinned at " + names(pinned, 4);
-    kit.components.push_back({"Sliding cable", str(c["name"]), "1", spec});
-  }
-  if (auto cur = root["curtain"].value<std::string>())
-    kit.components.push_back({"Curtain connection", *cur, "\u2014",
-                              "how the cable-net and cable-post connections behave (scene key 'curtain')"});
-  for (const toml::table* t : tables(root, "cable_grid")) {
-    const toml::table& c = *t;
-    const int64_t nu = c["cells_u"].value<int64_t>().value_or(0), nv = c["cells_v"].value<int64_t>().value_or(0);
-    double lu = 0, lv = 0;
-    if (auto eu = vec3(c["edge_u"])) lu = std::hypot((*eu)[0], (*eu)[1], (*eu)[2]);
-    if (auto ev = vec3(c["edge_v"])) lv = std::hypot((*ev)[0], (*ev)[1], (*ev)[2]);
-    std::string spec = fmt::fixed(lu, 2) + " m \u00d7 " + fmt::fixed(lv, 2) + " m, " + std::to_string(nu) + " \u00d7 " +
-                       std::to_string(nv) + " cells (" + fmt::fixed(lu / std::max<int64_t>(nu, 1) * 1e3, 0) +
-                       " mm mesh), " + section(c) +
-                       (c["anchor_border"].value<bool>().value_or(true) ? ", border anchored" : "");
-    kit.components.push_back(
-        {"Cable net (grid)", str(c["name"]), std::to_string(nu * (nv + 1) + nv * (nu + 1)) + " bars", spec});
-  }
-  // Dissipators and clips.
-  for (const toml::table* t : tables(root, "dissipator")) {
-    const toml::table& c = *t;
-    std::string spec = "K1 = " + fmt::stiffness(num(c["k1"]).value_or(0)) +
-                       ", F_y = " + fmt::force(num(c["fy"]).value_or(0)) +
-                       ", K2 = " + fmt::stiffness(num(c["k2"]).value_or(0));
-    const Opt st = num(c["stroke"]);
-    spec += ", stroke " + (st && std::isfinite(*st) ? fmt::m(*st, 2) : std::string("unlimited"));
-    spec += ", after the stroke: " + str(c["after_stroke"], "blockage");
-    const auto pts = strings(c["points"]);
-    if (pts.size() == 2) {
-      spec += "; between " + pts[0] + " and " + pts[1];
-      kit.device_points.push_back({str(c["name"]), {pts[0], pts[1]}});
-    }
-    kit.components.push_back({"Energy dissipating device", str(c["name"]), "1", spec});
-  }
-  for (const toml::table* t : tables(root, "clip")) {
-    const toml::table& c = *t;
-    const size_t n = strings(c["points"]).size() / 2;
-    const Opt fb = num(c["break_force"]);
-    kit.components.push_back({"Clip", str(c["name"]), std::to_string(n),
-                              "break force " + (fb ? fmt::force(*fb) : std::string("\u2014")) +
-                                  ", k = " + fmt::stiffness(num(c["k"]).value_or(1e7))});
-  }
-  // Anchors and points, aggregated.
-  {
-    const auto an = tables(root, "anchor");
-    if (!an.empty()) {
-      std::vector<std::string> nm, rel;
-      for (const toml::table* t : an) {
-        const std::string n = str((*t)["name"], str((*t)["point"]));
-        nm.push_back(n);
-        if (const Opt r = num((*t)["release_force"]); r && std::isfinite(*r)) rel.push_back(n + " " + fmt::force(*r));
-      }
-      std::string spec = "fixed points: " + names(nm, 8);
-      spec += rel.empty() ? "; none releases (release force \u221e)" : "; release forces: " + names(rel, 6);
-      kit.components.push_back({"Anchors", "\u2014", std::to_string(an.size()), spec});
-    }
-    for (const toml::table* t : tables(root, "cable_grid"))
-      if ((*t)["anchor_border"].value<bool>().value_or(true))
-        kit.components.push_back(
-            {"Anchors (grid border)", str((*t)["name"]), "border nodes", "every border node of the grid is fixed"});
-    const auto pts = tables(root, "point");
-    if (!pts.empty()) {
-      double mass = 0;
-      for (const toml::table* t : pts) mass += num((*t)["mass"]).value_or(0);
-      kit.components.push_back(
-          {"Points", "\u2014", std::to_string(pts.size()),
-           "named points (geometry)" + (mass > 0 ? ", lumped mass " + fmt::kg(mass) : std::string())});
-    }
-  }
-  // Blocks.
-  for (const toml::table* t : tables(root, "boulder")) {
-    const toml::table& b = *t;
-    BlockInfo k;
-    k.name = str(b["name"]);
-    k.shape = str(b["shape"], "sphere");
-    k.mass = num(b["mass"]).value_or(0);
-    std::string spec;
-    if (k.shape == "etag") {
-      k.edge = num(b["edge"]);
-      k.bevel = num(b["bevel"]).value_or(0.2);
-      k.min_size_m = k.edge;
-      spec = "ETAG block (polyhedron), L_ext = " + fmt::m(k.edge.value_or(0), 2) + ", bevel ratio " +
-             fmt::fixed(*k.bevel, 2);
-    } else {
-      k.radius = num(b["radius"]);
-      if (k.radius) k.min_size_m = 2 * *k.radius;
-      spec = "sphere, r = " + fmt::m(k.radius.value_or(0), 2);
-    }
-    spec += ", m = " + fmt::kg(k.mass);
-    d.blocks.push_back(k);
-    kit.components.push_back({"Block", k.name, "1", spec});
-  }
   if (const toml::table* g = root["ground"].as_table()) {
     std::string spec = "plane";
     if (auto p = vec3((*g)["point"])) spec += " through " + fmt::vec((*p)[0], (*p)[1], (*p)[2]) + " m";
@@ -283,19 +91,6 @@ void read_scene(const std::string& text, Dossier& d, std::vector<LaunchSpec>& la
                   ", friction \u03bc = " + fmt::fixed(num(c["friction"]).value_or(0.5), 2) +
                   " (tangential stiffness ratio " + fmt::fixed(num(c["tangential_ratio"]).value_or(0.5), 2) + ")";
   }
-  // Sensors.
-  for (const toml::table* t : tables(root, "sensor")) {
-    SensorInfo s;
-    s.name = str((*t)["name"]);
-    if (auto c = (*t)["cable"].value<std::string>()) {
-      s.on = *c + ", segment " + std::to_string((*t)["segment"].value<int64_t>().value_or(0));
-      s.what = "cable tension";
-    } else {
-      s.on = str((*t)["anchor"]);
-      s.what = "anchor reaction (magnitude)";
-    }
-    kit.sensors.push_back(s);
-  }
   // Measures and direction.
   std::optional<V3> dir_measures;
   if (const toml::table* m = root["measures"].as_table()) {
@@ -303,8 +98,8 @@ void read_scene(const std::string& text, Dossier& d, std::vector<LaunchSpec>& la
     if (!up.empty() && !lo.empty()) {
       kit.measures =
           "h is the smallest distance, normal to the impact direction, from the nodes of the upper cable(s) " +
-          names(up) + (span.size() == 2 ? " between " + span[0] + " and " + span[1] : std::string()) +
-          " to the lower cable(s) " + names(lo) +
+          fmt::names(up) + (span.size() == 2 ? " between " + span[0] + " and " + span[1] : std::string()) +
+          " to the lower cable(s) " + fmt::names(lo) +
           "; h_N before the first launch, h_R at the end of a launch's hold (block in the net) and after its removal.";
     } else {
       kit.measures = "[measures] names no upper and lower cables: the nominal and residual heights are not defined.";
@@ -385,10 +180,11 @@ void read_scene(const std::string& text, Dossier& d, std::vector<LaunchSpec>& la
     d.direction = n > 0 ? V3{g[0] / n, g[1] / n, g[2] / n} : V3{0, 0, -1};
     d.direction_source = "gravity";
   }
-  static const std::set<std::string> known = {
-      "meta",    "solver", "output",   "point",      "anchor",    "cable",    "cable_grid",    "boulder",
-      "contact", "ground", "post",     "dissipator", "ring_type", "ring_net", "sliding_cable", "sensor",
-      "phase",   "test",   "measures", "effects",    "clip",      "curtain",  "variants"};
+  // Tables the dossier describes: the scene-level ones here, the component kinds' (and the
+  // tables their build reads) from their kit rows.
+  std::set<std::string> known = {"meta", "solver",   "output",  "contact", "ground",   "sensor",    "phase",
+                                 "test", "measures", "effects", "curtain", "variants", "ring_type", "sensitivity"};
+  for (const ComponentKind& k : component_kinds()) known.insert(k.name);
   for (const VariantChoice& c : variant_choices(root)) kit.variants.push_back({c.name, c.value, c.values});
   for (const auto& [k, v] : root) {
     const std::string key(k.str());

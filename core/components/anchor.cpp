@@ -1,5 +1,7 @@
 #include "components/anchor.h"
 
+#include "base/format.h"
+
 namespace nf::anchor {
 
 void build(Table& root, ModelBuilder& b) {
@@ -20,7 +22,22 @@ void build(Table& root, ModelBuilder& b) {
     b.m.anchors.node.push_back(n);
     b.m.anchors.release_force.push_back(release);
     b.m.anchors.name.push_back(name);
+    b.m.anchors.generated.push_back(0);
   }
+}
+
+void describe(const Model& m, std::vector<KitRow>& rows) {
+  const Anchors& a = m.anchors;
+  std::vector<std::string> names, rel;
+  for (int k = 0; k < a.size(); ++k) {
+    if (k < static_cast<int>(a.generated.size()) && a.generated[k]) continue;  // described by its kind
+    names.push_back(a.name[k]);
+    if (a.release_force[k] < kInf) rel.push_back(a.name[k] + " " + fmt::force(a.release_force[k]));
+  }
+  if (names.empty()) return;
+  std::string spec = "fixed points: " + fmt::names(names, 8);
+  spec += rel.empty() ? "; none releases (release force \u221e)" : "; release forces: " + fmt::names(rel, 6);
+  rows.push_back({"Anchors", "\u2014", std::to_string(names.size()), spec});
 }
 
 int count(const Model& m) { return m.anchors.size(); }

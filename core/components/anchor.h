@@ -6,7 +6,8 @@
 namespace nf::anchor {
 void build(Table& root, ModelBuilder& b);  // [[anchor]]
 int count(const Model& m);
-uint32_t effects(const Model& m);  // kAnchorRelease when one lets go above a force
+void describe(const Model& m, std::vector<KitRow>& rows);  // one row for all anchors
+uint32_t effects(const Model& m);                          // kAnchorRelease when one lets go above a force
 // Reaction of each anchor (the force that keeps its node still) and the release check.
 // Runs after all forces are summed, before the velocity update.
 void stage(const Model& m, State& s);

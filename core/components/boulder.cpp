@@ -6,6 +6,8 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "base/format.h"
+
 namespace nf::boulder {
 
 Shape sphere(double radius) {
@@ -146,6 +148,8 @@ void build(Table& root, ModelBuilder& b) {
       const double edge = t.req_number("edge", Range::closed(1e-3, 100));    // [m] L_ext
       const double bevel = t.number("bevel", 0.2, {0, 0.45, false, false});  // [-]
       shape = etag_block(edge, bevel);
+      shape.edge = edge;
+      shape.bevel = bevel;
     }
     const double mass = t.req_number("mass", Range::positive());  // [kg]
     const Vec3 x = t.req_vec3("position");                        // [m]
@@ -198,6 +202,28 @@ void build(Table& root, ModelBuilder& b) {
 }
 
 int count(const Model& m) { return m.bodies.size(); }
+
+void describe(const Model& m, std::vector<KitRow>& rows) {
+  const Bodies& B = m.bodies;
+  for (int b = 0; b < B.size(); ++b) {
+    const Shape& s = B.shape[b];
+    KitRow row{"Block", B.name[b], "1", ""};
+    if (s.edge > 0) {
+      row.spec = "ETAG block (polyhedron), L_ext = " + fmt::m(s.edge, 2) + ", bevel ratio " + fmt::fixed(s.bevel, 2);
+      row.values = {{"edge_m", s.edge}, {"bevel", s.bevel}, {"min_size_m", s.edge}};
+    } else if (s.kind == Shape::kSphere) {
+      row.spec = "sphere, r = " + fmt::m(s.radius, 2);
+      row.values = {{"radius_m", s.radius}, {"min_size_m", 2 * s.radius}};
+    } else {
+      row.spec = "polyhedron, " + std::to_string(s.face.size()) + " faces";
+    }
+    row.spec += ", m = " + fmt::kg(B.mass[b]) + ", V = " + fmt::sig(s.volume, 3) + " m\u00b3 (" +
+                fmt::sig(B.mass[b] / s.volume, 4) + " kg/m\u00b3)";
+    row.values.push_back({"mass_kg", B.mass[b]});
+    row.values.push_back({"volume_m3", s.volume});
+    rows.push_back(row);
+  }
+}
 
 int sensor_find(const Model& m, Table& t, std::string& target) {
   const std::string name = t.req_string("boulder");

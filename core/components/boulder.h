@@ -17,6 +17,9 @@ void mass_properties(const Shape& s, double& volume, Vec3& centroid, Mat3& inert
 
 void build(Table& root, ModelBuilder& b);  // [[boulder]]
 int count(const Model& m);
+// Each block: shape, size, mass; values edge_m / radius_m, bevel, min_size_m (the smallest
+// dimension: the edge L_ext or 2 r), mass_kg, volume_m3.
+void describe(const Model& m, std::vector<KitRow>& rows);
 // Sensor on the force the barrier exerts on a boulder (contacts and ground: its total force
 // without its weight, magnitude; 0 while it is out of the scene): key `boulder`.
 int sensor_find(const Model& m, Table& t, std::string& target);

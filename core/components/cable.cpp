@@ -1,6 +1,7 @@
 #include "components/cable.h"
 
 #include "base/axial_damping.h"
+#include "base/format.h"
 
 #include <cmath>
 #include <cstdio>
@@ -59,6 +60,7 @@ void build(Table& root, ModelBuilder& b) {
       t.error("points", "expected a route of at least 2 points (groups expanded), got " + std::to_string(ends.size()));
       continue;
     }
+    c.route = ends;
     bool ok = true;
     auto name_of = [&](size_t k) { return quoted(b.m.nodes.name[ends[k]]); };
 
@@ -104,6 +106,30 @@ void build(Table& root, ModelBuilder& b) {
 }
 
 int count(const Model& m) { return m.bars.size(); }
+
+std::string section_text(double diameter, double area, double youngs, double linear_density, double pretension) {
+  std::string s = "\u00d8 " + fmt::fixed(diameter * 1e3, 1) + " mm";
+  if (area > 0) s += ", A = " + fmt::sig(area * 1e6, 3) + " mm\u00b2";
+  s += ", E = " + fmt::pascal(youngs);
+  if (linear_density > 0) s += ", " + fmt::sig(linear_density, 3) + " kg/m";
+  return s + ", pretension " + (pretension > 0 ? fmt::kN(pretension, 1) : std::string("none"));
+}
+
+void describe(const Model& m, std::vector<KitRow>& rows) {
+  for (const CableInfo& c : m.cables) {
+    if (c.source == "cable_grid" || c.n_bars == 0) continue;  // a grid describes its own
+    const double area = m.bars.ea[c.first_bar] / c.youngs;
+    std::vector<std::string> pts;
+    for (int n : c.route) pts.push_back(m.nodes.name[n]);
+    std::string spec = section_text(c.diameter, area, c.youngs, c.linear_density, c.pretension);
+    spec += "; route " + fmt::route(pts);
+    if (c.n_bars > static_cast<int>(pts.size()) - 1) spec += ", " + std::to_string(c.n_bars) + " elements";
+    if (c.source == "sliding_cable")
+      spec +=
+          "; declared sliding, it slides at no point (curtain " + m.sliding.curtain + ", pinned points): plain bars";
+    rows.push_back({c.source == "sliding_cable" ? "Sliding cable" : "Cable", c.name, "1", spec});
+  }
+}
 
 // Hot loop: one pass over the bars, gather two nodes, scatter the axial force.
 void forces(const Model& m, State& s) {

@@ -22,6 +22,10 @@ double rest_length_for(double geometric_len, double tension, double ea);
 
 void build(Table& root, ModelBuilder& b);  // [[cable]]
 int count(const Model& m);
+// The kit table's rows of the plain cables (and of the sliding cables that slide nowhere).
+void describe(const Model& m, std::vector<KitRow>& rows);
+// A cable section in words: "Ø 22.0 mm, A = 245 mm², E = 100 GPa, 2.0 kg/m, pretension none".
+std::string section_text(double diameter, double area, double youngs, double linear_density, double pretension);
 void forces(const Model& m, State& s);
 void stiffness_damping(const Model& m, State& s, double beta);  // taut bars, k = E A / L0
 void energy(const Model& m, const State& s, Ledger& e);

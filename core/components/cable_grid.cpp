@@ -1,5 +1,6 @@
 #include "components/cable_grid.h"
 
+#include "base/format.h"
 #include "components/cable.h"
 
 namespace nf::cable_grid {
@@ -28,6 +29,7 @@ void build(Table& root, ModelBuilder& b) {
     const int ci = static_cast<int>(b.m.cables.size());
     CableInfo c;
     c.name = name;
+    c.source = "cable_grid";
     c.diameter = s.diameter;
     c.youngs = s.youngs;
     c.linear_density = s.linear_density;
@@ -53,6 +55,13 @@ void build(Table& root, ModelBuilder& b) {
       for (int i = 0; i <= nu; ++i) bar(id[j * (nu + 1) + i], id[(j + 1) * (nu + 1) + i]);
     c.n_bars = b.m.bars.size() - c.first_bar;
     b.m.cables.push_back(std::move(c));
+    Grids& g = b.m.slots.make<Grids>();
+    g.cable.push_back(ci);
+    g.cells_u.push_back(nu);
+    g.cells_v.push_back(nv);
+    g.len_u.push_back(eu.norm());
+    g.len_v.push_back(ev.norm());
+    g.anchored.push_back(anchored ? 1 : 0);
     if (anchored)
       for (int j = 0; j <= nv; ++j)
         for (int i = 0; i <= nu; ++i)
@@ -61,7 +70,30 @@ void build(Table& root, ModelBuilder& b) {
             b.m.anchors.node.push_back(n);
             b.m.anchors.release_force.push_back(kInf);
             b.m.anchors.name.push_back(b.m.nodes.name[n]);
+            b.m.anchors.generated.push_back(1);
           }
+  }
+}
+
+int count(const Model& m) {
+  const Grids* g = m.slots.get<Grids>();
+  return g ? g->size() : 0;
+}
+
+void describe(const Model& m, std::vector<KitRow>& rows) {
+  const Grids* g = m.slots.get<Grids>();
+  for (int k = 0; g && k < g->size(); ++k) {
+    const CableInfo& c = m.cables[g->cable[k]];
+    const int nu = g->cells_u[k], nv = g->cells_v[k];
+    std::string spec =
+        fmt::fixed(g->len_u[k], 2) + " m \u00d7 " + fmt::fixed(g->len_v[k], 2) + " m, " + std::to_string(nu) +
+        " \u00d7 " + std::to_string(nv) + " cells (" + fmt::fixed(g->len_u[k] / nu * 1e3, 0) + " mm mesh), " +
+        cable::section_text(c.diameter, m.bars.ea[c.first_bar] / c.youngs, c.youngs, c.linear_density, c.pretension);
+    if (g->anchored[k]) spec += ", border anchored";
+    rows.push_back({"Cable net (grid)", c.name, std::to_string(c.n_bars) + " bars", spec});
+    if (g->anchored[k])
+      rows.push_back({"Anchors (grid border)", c.name, std::to_string(2 * (nu + nv)) + " border nodes",
+                      "every border node of the grid is fixed"});
   }
 }
 

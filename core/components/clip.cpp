@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include "base/axial_damping.h"
+#include "base/format.h"
 
 // Design note: clips
 // ------------------
@@ -92,6 +93,21 @@ void build(Table& root, ModelBuilder& b) {
 }
 
 int count(const Model& m) { return m.clips.size(); }
+
+void describe(const Model& m, std::vector<KitRow>& rows) {
+  const Clips& c = m.clips;
+  // One row per [[clip]] table: its clips are consecutive, named "<name>" or "<name>[i]".
+  auto table_of = [&](int k) { return c.name[k].substr(0, c.name[k].find('[')); };
+  for (int k = 0; k < c.size();) {
+    const std::string name = table_of(k);
+    int n = 0;
+    while (k + n < c.size() && table_of(k + n) == name) ++n;
+    rows.push_back({"Clip", name, std::to_string(n),
+                    "break force " + (c.break_force[k] < kInf ? fmt::force(c.break_force[k]) : std::string("\u221e")) +
+                        ", k = " + fmt::stiffness(c.k[k])});
+    k += n;
+  }
+}
 
 uint32_t effects(const Model& /*m*/) { return kRupture; }
 

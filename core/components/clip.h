@@ -16,7 +16,8 @@ int broken_count(const State& s);
 
 void build(Table& root, ModelBuilder& b);  // [[clip]]
 int count(const Model& m);
-uint32_t effects(const Model& m);  // kRupture: clips break at their break force
+void describe(const Model& m, std::vector<KitRow>& rows);  // a row per [[clip]] table
+uint32_t effects(const Model& m);                          // kRupture: clips break at their break force
 void init_state(const Model& m, State& s);
 void forces(const Model& m, State& s);
 void stiffness_damping(const Model& m, State& s, double beta);  // taut, intact clips

@@ -53,6 +53,7 @@
 #include <nlohmann/json.hpp>
 
 #include "base/axial_damping.h"
+#include "base/format.h"
 #include "base/json_number.h"
 
 namespace nf::dissipator {
@@ -128,6 +129,20 @@ void build(Table& root, ModelBuilder& b) {
 }
 
 int count(const Model& m) { return m.dissipators.size(); }
+
+void describe(const Model& m, std::vector<KitRow>& rows) {
+  const Dissipators& d = m.dissipators;
+  for (int e = 0; e < d.size(); ++e) {
+    std::string spec = "K1 = " + fmt::stiffness(d.k1[e]) + ", F_y = " + fmt::force(d.fy[e]) +
+                       ", K2 = " + fmt::stiffness(d.k2[e]) + ", stroke " +
+                       (d.stroke[e] < kInf ? fmt::m(d.stroke[e], 2) : std::string("unlimited"));
+    if (d.stroke[e] < kInf)
+      spec += ", after the stroke: " +
+              (d.exhausts[e] ? std::string("exhausted") : "blockage (K3 = " + fmt::stiffness(d.k3[e]) + ")");
+    spec += "; between " + m.nodes.name[d.n0[e]] + " and " + m.nodes.name[d.n1[e]];
+    rows.push_back({"Energy dissipating device", d.name[e], "1", spec});
+  }
+}
 
 uint32_t effects(const Model& /*m*/) { return kBrakes; }
 

@@ -117,7 +117,8 @@ int find(const Model& m, const std::string& name);
 
 void build(Table& root, ModelBuilder& b);  // [[dissipator]]
 int count(const Model& m);
-uint32_t effects(const Model& m);  // kBrakes: energy dissipating devices
+void describe(const Model& m, std::vector<KitRow>& rows);  // a row per device, in build order
+uint32_t effects(const Model& m);                          // kBrakes: energy dissipating devices
 void init_state(const Model& m, State& s);
 void forces(const Model& m, State& s);
 void stiffness_damping(const Model& m, State& s, double beta);  // loaded devices, k = K1

@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
+#include "base/format.h"
+
 namespace nf::load {
 
 double factor(const Loads& L, int l, double t) {
@@ -158,24 +160,21 @@ void phase_summary(const Model& m, const State& s, const PhaseSpan& /*p*/, nlohm
 }
 
 void describe(const Model& m, std::vector<KitRow>& rows) {
-  const Loads& L = *m.slots.get<Loads>();
-  for (int l = 0; l < L.size(); ++l) {
-    const Vec3& F = L.force[l];
-    char buf[256];
-    std::snprintf(buf, sizeof buf, "F = (%.4g, %.4g, %.4g) N on each node", F.x(), F.y(), F.z());
-    std::string spec = buf;
-    if (L.fn[l] == TimeFunction::kRamp) {
-      std::snprintf(buf, sizeof buf, ", ramped from 0 at %.4g s to full at %.4g s", L.start[l],
-                    L.start[l] + L.duration[l]);
-      spec += buf;
-    } else if (L.fn[l] == TimeFunction::kTable) {
-      std::snprintf(buf, sizeof buf, ", factor from a table of %d (time, factor) rows, %.4g-%.4g s", L.rows[l],
-                    L.table_t[L.first_row[l]], L.table_t[L.first_row[l] + L.rows[l] - 1]);
-      spec += buf;
+  const Loads* L = m.slots.get<Loads>();
+  for (int l = 0; L && l < L->size(); ++l) {
+    const Vec3& F = L->force[l];
+    const Vec3 u = F.norm() > 0 ? Vec3(F.normalized()) : Vec3::Zero();
+    std::string spec = "F = " + fmt::force(F.norm()) + " along " + fmt::vec(u.x(), u.y(), u.z()) + " on each node";
+    if (L->fn[l] == TimeFunction::kRamp) {
+      spec += ", ramped from 0 at " + fmt::s(L->start[l], 3) + " to full at " + fmt::s(L->start[l] + L->duration[l], 3);
+    } else if (L->fn[l] == TimeFunction::kTable) {
+      const int r0 = L->first_row[l], n = L->rows[l];
+      spec += ", factor from a table of " + std::to_string(n) + " (time, factor) rows, " +
+              fmt::fixed(L->table_t[r0], 3) + "\u2013" + fmt::s(L->table_t[r0 + n - 1], 3);
     } else {
       spec += ", constant";
     }
-    rows.push_back({"Load", L.name[l], std::to_string(L.points[l]) + (L.points[l] == 1 ? " node" : " nodes"), spec});
+    rows.push_back({"Load", L->name[l], std::to_string(L->points[l]) + (L->points[l] == 1 ? " node" : " nodes"), spec});
   }
 }
 

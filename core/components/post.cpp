@@ -77,6 +77,8 @@
 #include <numbers>
 #include <numeric>
 
+#include "base/format.h"
+
 namespace nf::post {
 
 namespace {
@@ -283,6 +285,29 @@ void build(Table& root, ModelBuilder& b) {
 }
 
 int count(const Model& m) { return m.posts.size(); }
+
+void describe(const Model& m, std::vector<KitRow>& rows) {
+  const Posts& P = m.posts;
+  static const char* const kBase[] = {"free", "hinged", "fixed"};
+  for (int p = 0; p < P.size(); ++p) {
+    std::string spec = "L = " + fmt::m(P.length[p], 2) + ", tube \u00d8 " + fmt::fixed(P.outer_diameter[p] * 1e3, 1) +
+                       " \u00d7 " + fmt::fixed(P.wall[p] * 1e3, 1) + " mm, E = " + fmt::pascal(P.youngs[p]) +
+                       ", base " + kBase[static_cast<int>(P.base[p])];
+    // The axis as built: inclination from the vertical (+z), azimuth from +x towards +y.
+    const Vec3 a = P.q0[p] * Vec3::UnitZ();
+    const double deg = 180 / std::numbers::pi;
+    const double inc = std::acos(std::clamp(a.z(), -1.0, 1.0)) * deg;
+    if (inc > 0.05)
+      spec += ", inclined " + fmt::fixed(inc, 1) + "\u00b0 (azimuth " + fmt::fixed(std::atan2(a.y(), a.x()) * deg, 1) +
+              "\u00b0)";
+    std::vector<std::string> att;
+    for (int k = P.first_att[p]; k < P.first_att[p] + P.n_att[p]; ++k)
+      att.push_back(P.att_name[k] + " at " + fmt::m(P.att_height[k], 2));
+    if (!att.empty()) spec += "; attachments " + fmt::names(att, 4);
+    spec += "; Euler load " + fmt::force(P.p_cr[p]);
+    rows.push_back({"Post", P.name[p], "1", spec});
+  }
+}
 
 uint32_t effects(const Model& /*m*/) { return kPosts; }
 

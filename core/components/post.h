@@ -22,7 +22,8 @@ int find(const Model& m, const std::string& name);
 
 void build(Table& root, ModelBuilder& b);  // [[post]]
 int count(const Model& m);
-uint32_t effects(const Model& m);  // kPosts: rigid posts
+void describe(const Model& m, std::vector<KitRow>& rows);  // a row per post
+uint32_t effects(const Model& m);                          // kPosts: rigid posts
 void init_state(const Model& m, State& s);
 void kick(const Model& m, State& s, double h);
 void drift(const Model& m, State& s);

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <nlohmann/json_fwd.hpp>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "model/builder.h"
@@ -18,6 +19,9 @@ namespace nf {
 // many, its specification in words.
 struct KitRow {
   std::string kind, name, count, spec;
+  // Facts the reports compute with, in SI units named by the key ("opening_m": the ring
+  // diameter a block is compared with; "min_size_m": a block's smallest dimension).
+  std::vector<std::pair<std::string, double>> values = {};
 };
 
 // The phase a kind's phase summary is about.
@@ -91,9 +95,8 @@ struct ComponentKind {
   double (*segment_force)(const Model& m, const State& s, int group) = nullptr;
   int segment_order = 0;
 
-  // Dossier rows: this kind's rows of the kit table, written to summary.json ("kit") for
-  // the reports. (The kinds that predate this hook are still described by the reports'
-  // reading of the scene text, reports/kit.cpp.)
+  // Dossier rows: this kind's rows of the kit table, from the Model as built, written to
+  // summary.json ("kit") for the reports.
   void (*describe)(const Model& m, std::vector<KitRow>& rows) = nullptr;
 };
 

@@ -78,6 +78,7 @@
 #include <numbers>
 
 #include "base/axial_damping.h"
+#include "base/format.h"
 #include "base/json_number.h"
 
 namespace nf {
@@ -205,9 +206,11 @@ int type_index(ModelBuilder& b, const std::vector<RingType>& scene_types, const 
   const RingType* t = nullptr;
   for (const RingType& s : scene_types)
     if (s.name == name) t = &s;
+  const bool built_in = !t;
   if (!t) t = builtin(name);
   if (!t) return -1;
   types.push_back(*t);
+  types.back().builtin = built_in;
   return static_cast<int>(types.size()) - 1;
 }
 
@@ -471,6 +474,31 @@ uint32_t effects(const Model& m) {
 }
 
 int count(const Model& m) { return m.rings.size(); }
+
+void describe(const Model& m, std::vector<KitRow>& rows) {
+  const RingNets& rn = m.rings;
+  for (const RingType& t : rn.types) {
+    std::string spec = "D = " + fmt::mm(t.diameter, 0) + ", " + std::to_string(t.windings) + " windings of \u00d8 " +
+                       fmt::fixed(t.wire_diameter * 1e3, 1) + " mm wire, ultimate ring tension " +
+                       fmt::force(t.ultimate_tension) + ", wire E = " + fmt::pascal(t.wire_youngs) + ", " +
+                       fmt::sig(t.mass, 3) + " kg per ring";
+    auto law = [](const char* what, const RingLaw& l) {
+      return std::string(what) + " k = " + fmt::stiffness(l.k) + ", F_y = " + fmt::force(l.fy);
+    };
+    spec += "; linkages: " + law("side", t.side) + "; " + law("diagonal", t.diagonal);
+    if (t.builtin) spec += " (built-in type)";
+    rows.push_back({"Ring type", t.name, "\u2014", spec});
+  }
+  for (const RingNetInfo& n : rn.nets) {
+    const RingType& t = rn.types[n.type];
+    KitRow row{"Ring net", n.name, std::to_string(n.n_rings) + " rings", ""};
+    row.spec = "type " + t.name + ", ring D = " + fmt::mm(t.diameter) + ", " + std::to_string(n.rows) +
+               " rows \u00d7 " + std::to_string(n.rings_per_row) + " rings, about " +
+               fmt::fixed(2 * n.rings_per_row * n.pitch, 2) + " m \u00d7 " + fmt::fixed(n.rows * n.pitch, 2) + " m";
+    row.values = {{"opening_m", t.diameter}};  // the mesh opening a block is compared with
+    rows.push_back(row);
+  }
+}
 
 void init_state(const Model& m, State& s) {
   const int n = m.rings.size();

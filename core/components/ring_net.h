@@ -19,6 +19,8 @@ std::string node_name(const std::string& net, int i, int j);
 
 void build(Table& root, ModelBuilder& b);  // [[ring_type]], [[ring_net]]
 int count(const Model& m);
+// The ring types used, then each net (value opening_m: its ring diameter).
+void describe(const Model& m, std::vector<KitRow>& rows);
 // kPlasticity when any linkage yields, kRupture when any ring type has a finite ultimate.
 uint32_t effects(const Model& m);
 void init_state(const Model& m, State& s);

@@ -42,6 +42,7 @@ struct RingType {
   double wire_length = 0;             // [m] pi D: rest length of the perimeter (derived)
   double mass = 0;                    // [kg] density wire_length bundle_area (derived)
   RingLaw side, diagonal, perimeter;  // perimeter.k = E A_bundle / (pi D)
+  bool builtin = false;               // cold: a built-in type the scene did not define
 };
 
 // Cold description of one [[ring_net]]: R alternated rows of N rings.

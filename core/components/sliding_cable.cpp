@@ -24,6 +24,7 @@
 #include <nlohmann/json.hpp>
 
 #include "base/axial_damping.h"
+#include "base/format.h"
 #include "components/cable.h"
 #include "model/stable_dt.h"
 
@@ -54,6 +55,7 @@ void build(Table& root, ModelBuilder& b) {
                           : cur == "NSL" ? Curtain::kNSL
                                          : Curtain::kCEF;
   SlidingCables& sc = b.m.sliding;
+  sc.curtain = cur;
   for (Table& t : root.tables("sliding_cable")) {
     const std::string name = t.req_string("name");
     // Route: node names and route groups ("net.top"), expanded in order.
@@ -127,6 +129,8 @@ void build(Table& root, ModelBuilder& b) {
       c.pretension = sec.pretension;
       c.first_bar = b.m.bars.size();
       c.nodes = route;
+      c.route = route;
+      c.source = "sliding_cable";
       const int ci = static_cast<int>(b.m.cables.size());
       for (size_t k = 0; k + 1 < route.size(); ++k) {
         const double l = (b.m.nodes.x0[route[k + 1]] - b.m.nodes.x0[route[k]]).norm();
@@ -142,6 +146,10 @@ void build(Table& root, ModelBuilder& b) {
     sc.first.push_back(sc.segments());
     sc.count.push_back(static_cast<int>(route.size()) - 1);
     sc.ea.push_back(ea);
+    sc.diameter.push_back(sec.diameter);
+    sc.youngs.push_back(sec.youngs);
+    sc.linear_density.push_back(sec.linear_density);
+    sc.pretension.push_back(sec.pretension);
     for (size_t k = 0; k + 1 < route.size(); ++k) {
       const double l = (b.m.nodes.x0[route[k + 1]] - b.m.nodes.x0[route[k]]).norm();
       const double rest = cable::rest_length_for(l, sec.pretension, ea);
@@ -159,6 +167,39 @@ void build(Table& root, ModelBuilder& b) {
 }
 
 int count(const Model& m) { return m.sliding.segments(); }
+
+void describe(const Model& m, std::vector<KitRow>& rows) {
+  const SlidingCables& sc = m.sliding;
+  const bool declared = sc.size() > 0 || std::any_of(m.cables.begin(), m.cables.end(),
+                                                     [](const CableInfo& c) { return c.source == "sliding_cable"; });
+  if (!declared) return;
+  rows.push_back({"Curtain connection", sc.curtain, "\u2014",
+                  "how the cables slide through the net and the post heads (scene key 'curtain')"});
+  for (int c = 0; c < sc.size(); ++c) {
+    const int k0 = sc.first[c], nk = sc.count[c];
+    std::vector<std::string> pts{m.nodes.name[sc.n0[k0]]};
+    std::vector<std::string> pinned;
+    std::vector<double> mus;  // the distinct friction coefficients where it slides
+    for (int k = k0; k < k0 + nk; ++k) {
+      pts.push_back(m.nodes.name[sc.n1[k]]);
+      if (k == k0) continue;  // point k0 is the cable's attached end
+      if (sc.mu[k] < 0)
+        pinned.push_back(m.nodes.name[sc.n0[k]]);
+      else if (std::find(mus.begin(), mus.end(), sc.mu[k]) == mus.end())
+        mus.push_back(sc.mu[k]);
+    }
+    std::sort(mus.begin(), mus.end());
+    std::string mu;
+    for (double x : mus) mu += (mu.empty() ? "" : ", ") + fmt::fixed(x, 2);
+    std::string spec = cable::section_text(sc.diameter[c], sc.ea[c] / sc.youngs[c], sc.youngs[c], sc.linear_density[c],
+                                           sc.pretension[c]);
+    spec += ", capstan friction \u03bc = " + (mu.empty() ? std::string("\u2014") : mu);
+    spec += "; route " + fmt::route(pts) + "; slides at " + std::to_string(nk - 1 - static_cast<int>(pinned.size())) +
+            " of its " + std::to_string(nk - 1) + " interior points";
+    if (!pinned.empty()) spec += ", pinned at " + fmt::names(pinned, 4);
+    rows.push_back({"Sliding cable", sc.name[c], "1", spec});
+  }
+}
 
 uint32_t effects(const Model& m) {
   uint32_t e = 0;

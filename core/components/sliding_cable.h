@@ -12,6 +12,7 @@ enum class Curtain { kCEF, kCENF, kNCE, kNSL };
 
 void build(Table& root, ModelBuilder& b);  // [[sliding_cable]] and the root key `curtain`
 int count(const Model& m);
+void describe(const Model& m, std::vector<KitRow>& rows);  // the curtain switch and each cable
 // kSliding where a point slides (NSL turns cables into bars), kSlidingFriction with friction.
 uint32_t effects(const Model& m);
 void init_state(const Model& m, State& s);

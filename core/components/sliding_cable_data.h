@@ -15,13 +15,18 @@ struct SlidingCables {
   std::vector<std::string> name;  // (n_cable) cold
   std::vector<int> first, count;  // (n_cable) segment range
   std::vector<double> ea;         // (n_cable) [N] axial rigidity E*A
-  std::vector<int> n0, n1;        // (n_seg) route nodes at the segment's ends
-  std::vector<double> rest0;      // (n_seg) [m] initial unstretched length
-  std::vector<double> rest_min;   // (n_seg) [m] the shortest a segment may become
-  std::vector<double> mu;         // (n_seg) [-] friction at point k; < 0: pinned there
-  std::vector<int> cable;         // (n_seg) owning cable
-  double tolerance = 1e-10;       // [-] capstan residual accepted, relative to peak tension
-  int step_limited = 0;           // segments whose rest_min the time step raised
+  // cold, as the scene gave them (the kit description):
+  std::vector<double> diameter, youngs;  // (n_cable) [m], [Pa]
+  std::vector<double> linear_density;    // (n_cable) [kg/m]
+  std::vector<double> pretension;        // (n_cable) [N]
+  std::string curtain = "CEF";           // the scene's curtain switch (how cables slide)
+  std::vector<int> n0, n1;               // (n_seg) route nodes at the segment's ends
+  std::vector<double> rest0;             // (n_seg) [m] initial unstretched length
+  std::vector<double> rest_min;          // (n_seg) [m] the shortest a segment may become
+  std::vector<double> mu;                // (n_seg) [-] friction at point k; < 0: pinned there
+  std::vector<int> cable;                // (n_seg) owning cable
+  double tolerance = 1e-10;              // [-] capstan residual accepted, relative to peak tension
+  int step_limited = 0;                  // segments whose rest_min the time step raised
   int size() const { return static_cast<int>(name.size()); }
   int segments() const { return static_cast<int>(n0.size()); }
 };

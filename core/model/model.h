@@ -80,6 +80,10 @@ struct CableInfo {
   double pretension = 0;      // [N]
   int first_bar = 0, n_bars = 0;
   std::vector<int> nodes;  // nodes along the cable, in order
+  std::vector<int> route;  // cold: the scene's route points (groups expanded), in order
+  // cold: the scene table that declared it ("cable", "cable_grid", or "sliding_cable" for
+  // one that slides at no point); that kind describes it in the kit table
+  std::string source = "cable";
 };
 
 // Anchors hold a node fixed; optionally they let go when the reaction exceeds a force.
@@ -87,6 +91,8 @@ struct Anchors {
   std::vector<int> node;              // (n_anchor)
   std::vector<double> release_force;  // (n_anchor) [N], kInf = never
   std::vector<std::string> name;      // (n_anchor) cold
+  std::vector<uint8_t> generated;     // (n_anchor) cold: 1 when another kind fixed it (a grid's
+                                      //   border), which describes it
   int size() const { return static_cast<int>(node.size()); }
 };
 
@@ -101,6 +107,7 @@ struct Shape {
   std::vector<Vec3> vertex;            // (n_vert) [m]
   std::vector<std::vector<int>> face;  // cold, (n_face) vertex loops, counter-clockwise
   double volume = 0;                   // [m^3]
+  double edge = 0, bevel = 0;          // cold: [m], [-] of an ETAG block (edge 0: not one)
 };
 
 // Rigid bodies, 6 DOF each (boulders; posts join with the component models).

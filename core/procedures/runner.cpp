@@ -423,12 +423,19 @@ void run_json(RunContext& c, nlohmann::json& j) {
   j["warnings"] = w;
   nlohmann::json kit = nlohmann::json::array();
   for (const ComponentKind& kind : component_kinds()) {
-    if (!kind.describe || !kind.count || kind.count(m) == 0) continue;
+    if (!kind.describe) continue;  // a kind decides itself whether it has rows
     std::vector<KitRow> rows;
     kind.describe(m, rows);
-    for (const KitRow& row : rows)
-      kit.push_back(
-          {{"table", kind.name}, {"kind", row.kind}, {"name", row.name}, {"count", row.count}, {"spec", row.spec}});
+    for (const KitRow& row : rows) {
+      nlohmann::json v = nlohmann::json::object();
+      for (const auto& [key, x] : row.values) v[key] = x;
+      kit.push_back({{"table", kind.name},
+                     {"kind", row.kind},
+                     {"name", row.name},
+                     {"count", row.count},
+                     {"spec", row.spec},
+                     {"values", v}});
+    }
   }
   if (!kit.empty()) j["kit"] = kit;
   nlohmann::json calls = nlohmann::json::object();

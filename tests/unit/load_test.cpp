@@ -222,12 +222,20 @@ TEST(Load, DossierRow) {
   ASSERT_EQ(sh(bin + " report " + run.string() + " > /dev/null 2>&1"), 0);
   std::ifstream sj(run / "summary.json");
   const nlohmann::json j = nlohmann::json::parse(sj);
-  ASSERT_EQ(j["kit"].size(), 1u);
-  EXPECT_EQ(j["kit"][0]["table"], "load");
-  EXPECT_EQ(j["kit"][0]["spec"], "F = (10, 0, 0) N on each node, ramped from 0 at 0 s to full at 0.5 s");
+  const std::string spec =
+      "F = 10.0 N along (1.00, 0.00, 0.00) on each node, ramped from 0 at 0.000 s to full at "
+      "0.500 s";
+  int loads = 0;
+  for (const auto& row : j["kit"])
+    if (row["table"] == "load") {
+      ++loads;
+      EXPECT_EQ(row["kind"], "Load");
+      EXPECT_EQ(row["spec"], spec);
+    }
+  EXPECT_EQ(loads, 1);
   std::stringstream html;
   html << std::ifstream(run / "dossier.html").rdbuf();
-  EXPECT_NE(html.str().find("F = (10, 0, 0) N on each node"), std::string::npos);
+  EXPECT_NE(html.str().find(spec), std::string::npos);
   EXPECT_EQ(html.str().find("load (1 tables)"), std::string::npos);
   fs::remove_all(dir);
 }

@@ -4,8 +4,6 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <string>
 
 #include "components/cable.h"
@@ -55,26 +53,48 @@ TEST(Registry, EveryKindHasOneEntryAndAFactory) {
     EXPECT_EQ(std::count(names.begin(), names.end(), n), 1) << n;
 }
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 // The contract's two obligations outside the kind's own files: its tests, in a file named
-// after it, and its rows in the dossier's kit table (its describe hook, or, for the kinds
-// that predate the hook, the reports' reading of its scene tables).
+// after it, and its rows in the dossier's kit table (its describe hook).
 TEST(Registry, EveryKindHasATestFileAndADossierRow) {
   const std::string root = NETFALL_SOURCE_DIR;
-  const std::string kit = slurp(root + "/reports/kit.cpp");
-  ASSERT_FALSE(kit.empty());
   for (const nf::ComponentKind& k : nf::component_kinds()) {
     const std::string test = root + "/tests/unit/" + k.name + "_test.cpp";
     EXPECT_TRUE(std::filesystem::exists(test)) << "kind '" << k.name << "' has no test file " << test;
-    const bool read_by_reports = kit.find(std::string("tables(root, \"") + k.name + "\")") != std::string::npos;
-    EXPECT_TRUE(k.describe || read_by_reports) << "kind '" << k.name << "' has no dossier row (describe)";
+    EXPECT_TRUE(k.describe) << "kind '" << k.name << "' has no dossier row (describe)";
   }
+}
+
+// Every kind a scene has describes itself in the kit table, from the Model as built.
+std::vector<nf::KitRow> rows_of(const nf::Model& m, const std::string& kind) {
+  std::vector<nf::KitRow> rows;
+  nf::component_kinds()[nf::kind_index(kind)].describe(m, rows);
+  return rows;
+}
+
+TEST(Registry, EveryKindPresentHasKitRows) {
+  const std::string root = NETFALL_SOURCE_DIR;
+  const nf::Model a = nf::build_model(nf::SceneDoc::load(root + "/templates/scenes/barrier_a.toml"));
+  const nf::Model load = build(kBase + "[[load]]\nname = \"pull\"\nnodes = [\"b\"]\nforce = [0.0, 0.0, -10.0]\n");
+  std::vector<std::string> seen;
+  for (const nf::Model* m : {&a, &load})
+    for (const nf::ComponentKind& k : nf::component_kinds()) {
+      if (!k.count || k.count(*m) == 0) continue;
+      const std::vector<nf::KitRow> rows = rows_of(*m, k.name);
+      EXPECT_FALSE(rows.empty()) << "kind '" << k.name << "' is in the scene and has no kit row";
+      for (const nf::KitRow& r : rows) EXPECT_FALSE(r.kind.empty() || r.spec.empty()) << k.name;
+      seen.push_back(k.name);
+    }
+  // A grid's cables and border anchors are the grid's rows, not listed twice.
+  const nf::Model grid = nf::build_model(nf::SceneDoc::load(root + "/templates/scenes/cable_net.toml"));
+  const std::vector<nf::KitRow> g = rows_of(grid, "cable_grid");
+  ASSERT_EQ(g.size(), 2u);
+  EXPECT_EQ(g[0].kind, "Cable net (grid)");
+  EXPECT_EQ(g[1].kind, "Anchors (grid border)");
+  EXPECT_TRUE(rows_of(grid, "cable").empty());
+  EXPECT_TRUE(rows_of(grid, "anchor").empty());
+  seen.push_back("cable_grid");
+  for (const nf::ComponentKind& k : nf::component_kinds())
+    EXPECT_NE(std::find(seen.begin(), seen.end(), k.name), seen.end()) << "no scene here has kind '" << k.name << "'";
 }
 
 TEST(Registry, AbsentKindsNeverEnterTheStepLoop) {

@@ -1,12 +1,13 @@
 #pragma once
-// Number formatting with units for the dossier (one style everywhere: SI, a space before the
+// Number formatting with units for the dossier and the kit descriptions (one style everywhere: SI, a space before the
 // unit, a Unicode minus sign).
 #include <cmath>
 #include <cstdio>
 #include <optional>
 #include <string>
+#include <vector>
 
-namespace nf::report::fmt {
+namespace nf::fmt {
 
 inline std::string minus(std::string s) {
   if (!s.empty() && s[0] == '-') s = "\u2212" + s.substr(1);
@@ -93,4 +94,26 @@ inline std::string vec(double x, double y, double z, int decimals = 2) {
   return "(" + fixed(x, decimals) + ", " + fixed(y, decimals) + ", " + fixed(z, decimals) + ")";
 }
 
-}  // namespace nf::report::fmt
+// "a, b, c, …": at most max_shown names.
+inline std::string names(const std::vector<std::string>& v, size_t max_shown = 6) {
+  std::string s;
+  for (size_t i = 0; i < v.size() && i < max_shown; ++i) s += (i ? ", " : "") + v[i];
+  if (v.size() > max_shown) s += ", \u2026";
+  return s;
+}
+
+// "a → b → … (n more) → z": a route of points, its middle elided past max_shown.
+inline std::string route(const std::vector<std::string>& pts, size_t max_shown = 6) {
+  std::string s;
+  for (size_t i = 0; i < pts.size(); ++i) {
+    if (pts.size() > max_shown && i == max_shown - 2) {
+      s += " \u2192 \u2026 (" + std::to_string(pts.size() - max_shown + 1) + " more)";
+      i = pts.size() - 1;
+    }
+    if (!s.empty()) s += " \u2192 ";
+    s += pts[i];
+  }
+  return s;
+}
+
+}  // namespace nf::fmt
