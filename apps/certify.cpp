@@ -40,7 +40,8 @@ int cmd_report(const std::string& dir, const std::string& test, const std::strin
     o.test = test;
     o.sensitivity = sensitivity;
     const ReportResult r = write_reports(dir, o);
-    std::printf("dossier: %s (HTML), %s (PDF, %d pages)\n", r.html.c_str(), r.pdf.c_str(), r.pages);
+    std::printf("dossier: %s (HTML), %s (PDF, %d pages)\nverdict: %s\n", r.html.c_str(), r.pdf.c_str(), r.pages,
+                r.verdict.c_str());
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "netfall report: %s\n", e.what());
@@ -144,6 +145,7 @@ int cmd_certify(const std::string& scene, const std::string& test, double energy
     return 4;
   }
   if (r.unstable) std::fprintf(stderr, "netfall certify: %s (the dossier reports it)\n", r.message.c_str());
+  bool failed = false;
   try {
     // Key frames of every launch: first contact, maximum elongation, and the residual state
     // (the end of the hold that follows).
@@ -177,13 +179,17 @@ int cmd_certify(const std::string& scene, const std::string& test, double energy
     ro.key_frames = vr.files;
     ro.sensitivity = sensitivity;
     const ReportResult rep = write_reports(out, ro);
-    std::printf("%s %s: run, %d key frames, dossier in %s/ (dossier.html, dossier.pdf, %d pages)%s\n", scene.c_str(),
-                test.c_str(), vr.frames_written, out.c_str(), rep.pages, movie ? ", movie.mp4" : "");
+    std::printf("%s %s: run, %d key frames, dossier in %s/ (dossier.html, dossier.pdf, %d pages)%s\nverdict: %s\n",
+                scene.c_str(), test.c_str(), vr.frames_written, out.c_str(), rep.pages, movie ? ", movie.mp4" : "",
+                rep.verdict.c_str());
+    failed = rep.failed;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "netfall certify: %s\n", e.what());
     return 4;
   }
-  return r.unstable ? 3 : 0;
+  // 3: unstable; 5: a check of the dossier fails (its verdict is FAIL). A NOT A VALID TEST
+  // verdict (every check passes, a test condition does not conform) exits 0: the line says it.
+  return r.unstable ? 3 : failed ? 5 : 0;
 }
 
 }  // namespace nf::app

@@ -68,6 +68,7 @@ if(NETFALL_TESTS)
     GTest::gtest GTest::gtest_main)
   target_compile_definitions(report_test PRIVATE QT_NO_KEYWORDS
     NETFALL_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+    NETFALL_BIN="$<TARGET_FILE:netfall>"
     NETFALL_REPORT_TEST_DATA="${CMAKE_CURRENT_BINARY_DIR}/report_test_data")
   gtest_discover_tests(report_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS reports TIMEOUT 300)
 endif()

@@ -57,6 +57,7 @@ Cell r(const std::string& t, const std::string& cls = "") { return {t, cls, true
 Cell n(const std::string& t) { return {t, "num", false}; }
 
 const char* status_text(Status s) { return s == Status::kPass ? "PASS" : s == Status::kFail ? "FAIL" : "N.A."; }
+const char* conforms_text(Status s) { return s == Status::kPass ? "yes" : s == Status::kFail ? "no" : "not checked"; }
 const char* status_cls(Status s) { return s == Status::kPass ? "pass" : s == Status::kFail ? "fail" : "na"; }
 
 struct Builder {
@@ -224,8 +225,7 @@ Document make_document(const Dossier& d) {
   Builder B;
   Document& doc = B.doc;
   const Etag27& e = d.etag;
-  int n_pass = 0, n_fail = 0, n_na = 0;
-  for (const Check& ch : d.checks) (ch.status == Status::kPass ? n_pass : ch.status == Status::kFail ? n_fail : n_na)++;
+  const Verdict v = verdict(d);
 
   // Cover.
   doc.banner = "SIMULATION DOSSIER \u2014 NOT A CERTIFICATE";
@@ -247,9 +247,8 @@ Document make_document(const Dossier& d) {
   doc.cover.push_back({"Program", "netfall " + d.program_version + " (source " + d.source_revision + ")"});
   doc.cover.push_back({"Basis document", e.basis + " (structure only; the simulation adds checks of its own)"});
   doc.cover.push_back({"Generated", d.generated_at});
-  doc.verdict = std::to_string(n_pass) + " PASS, " + std::to_string(n_fail) + " FAIL, " + std::to_string(n_na) +
-                " N.A. among " + std::to_string(d.checks.size()) + " checks (Section 5)";
-  doc.verdict_cls = n_fail > 0 ? "fail" : "pass";
+  doc.verdict = v.line + " (Section 5)";
+  doc.verdict_cls = v.level == Verdict::kPass ? "pass" : "fail";
   doc.footer = "netfall " + d.program_version + " (" + d.source_revision + "), dossier generated " + d.generated_at;
 
   // 1 Summary.
@@ -261,12 +260,22 @@ Document make_document(const Dossier& d) {
     B.note("**The run did not complete.** " + (d.message.empty() ? std::string("") : d.message + ". ") +
                "The dossier reports the frames and phases written up to the stop.",
            "fail");
-  if (n_fail > 0) {
-    std::vector<std::string> failed;
+  auto failed = [&](bool conditions) {
+    std::vector<std::string> out;
     for (const Check& ch : d.checks)
-      if (ch.status == Status::kFail) failed.push_back("**" + ch.name + "** (" + ch.launch + "): " + ch.value);
+      if (ch.status == Status::kFail && ch.condition == conditions)
+        out.push_back("**" + ch.name + "** (" + ch.launch + "): " + ch.value + ", required " + ch.threshold);
+    return out;
+  };
+  if (v.not_conforming > 0) {
+    B.note("**Not a valid test of the kit:** these test conditions do not conform to " + e.basis +
+               ", so the results below describe the simulated set-up, not an ETAG 27 test:",
+           "fail");
+    B.list(failed(true));
+  }
+  if (v.fail > 0) {
     B.note("Checks that fail:", "fail");
-    B.list(failed);
+    B.list(failed(false));
   }
   if (!d.launches.empty()) {
     std::vector<std::string> head = {"Quantity"};
@@ -289,11 +298,13 @@ Document make_document(const Dossier& d) {
     row("Nominal height h_N", [&](const Launch& L) { return n(L.h_nominal_m ? fmt::m(*L.h_nominal_m, 2) : kDash); });
     // A block that went through leaves no residual height to classify (ETAG 27).
     row("Residual height h_R (block in the net)", [&](const Launch& L) {
-      if (L.passed.value_or(false)) return n("not applicable: block passed through");
+      if (L.fate == BlockFate::kPassedThrough) return n("not applicable: block passed through");
+      if (L.fate == BlockFate::kStillMoving && L.h_residual_m)
+        return n(fmt::m(*L.h_residual_m, 2) + " at the end of " + L.hold_name + ", block still moving (not a residual state)");
       return n(L.h_residual_m ? fmt::m(*L.h_residual_m, 2) + " (" + fmt::pct(*L.h_ratio) + ")" : kDash);
     });
     row("Residual height category", [&](const Launch& L) {
-      if (L.passed.value_or(false)) return c(kDash, "strong");
+      if (L.fate == BlockFate::kStillMoving) return c("not classified: block still moving");
       return c(L.category.empty() ? kDash : L.category, "strong");
     });
     row("Residual height after removal", [&](const Launch& L) {
@@ -301,14 +312,17 @@ Document make_document(const Dossier& d) {
                              : kDash);
     });
     row("Block stopped and held", [&](const Launch& L) {
-      const bool ok = L.stopped.value_or(false) && !L.passed.value_or(false);
-      return c(!L.stopped                 ? kDash
-               : ok                       ? "yes"
-               : L.passed.value_or(false) ? "no: passed through"
-                                          : "no: still moving",
-               !L.stopped ? ""
-               : ok       ? "pass"
-                          : "fail");
+      switch (L.fate) {
+        case BlockFate::kHeld:
+          return c("yes", "pass");
+        case BlockFate::kPassedThrough:
+          return c("no: passed through", "fail");
+        case BlockFate::kStillMoving:
+          return c("no: " + fmt::mps(*L.boulder_speed_end) + " at the end of " + L.hold_name, "fail");
+        case BlockFate::kUnknown:
+          break;
+      }
+      return c(kDash);
     });
     row("Largest measured force", [&](const Launch& L) {
       const SensorPeak* best = nullptr;
@@ -444,33 +458,16 @@ Document make_document(const Dossier& d) {
       if (!L.energy_note.empty()) s += " " + L.energy_note;
       B.para(s);
     }
-    // ETAG test conditions.
-    TableBlock& tc = B.table("Test conditions against ETAG 27", {"Condition", "ETAG 27", "This run", "Conforms"},
-                             {2.0, 2.0, 2.6, 0.9});
-    for (const Launch& L : d.launches) {
-      const bool ok = L.speed >= e.min_speed - 1e-9;
-      tc.rows.push_back({c("Impact speed, " + L.label), c("\u2265 " + fmt::mps(e.min_speed, 0)), n(fmt::mps(L.speed)),
-                         c(ok ? "yes" : "no", ok ? "pass" : "fail")});
-    }
-    for (const BlockInfo& b : d.blocks) {
-      if (b.density) {
-        const bool ok = *b.density >= e.density_min && *b.density <= e.density_max;
-        tc.rows.push_back({c("Block density, " + b.name),
-                           c(fmt::fixed(e.density_min, 0) + "\u2013" + fmt::fixed(e.density_max, 0) + " kg/m\u00b3"),
-                           n(fmt::fixed(*b.density, 0) + " kg/m\u00b3"), c(ok ? "yes" : "no", ok ? "pass" : "fail")});
-      }
-      tc.rows.push_back({c("Block shape, " + b.name), c("polyhedron close to a cube (bevelled edges, cut corners)"),
-                         c(b.shape == "etag" ? "ETAG polyhedron" : "sphere"),
-                         c(b.shape == "etag" ? "yes" : "no", b.shape == "etag" ? "pass" : "fail")});
-      if (b.min_size_m && d.kit.ring_opening_m) {
-        const double q = *b.min_size_m / *d.kit.ring_opening_m;
-        tc.rows.push_back({c("Smallest block size / mesh opening, " + b.name),
-                           c("\u2265 " + fmt::fixed(e.block_over_mesh, 0)), n(fmt::fixed(q, 2)),
-                           c(q >= e.block_over_mesh ? "yes" : "no", q >= e.block_over_mesh ? "pass" : "fail")});
-      }
-    }
-    tc.rows.push_back({c("Impact point"), c("centre of the middle of 3 functional modules"),
-                       c("as the scene states (table above)"), c("not checked", "na")});
+  }
+  {
+    // The test conditions are checks (Section 5): a non-conforming one makes the run no
+    // valid test.
+    TableBlock& tc = B.table("Test conditions against " + e.basis, {"Condition", "Of", e.basis, "This run", "Conforms"},
+                             {1.7, 1.0, 2.0, 2.6, 0.9});
+    for (const Check& ch : d.checks)
+      if (ch.condition)
+        tc.rows.push_back({c(ch.name), c(ch.launch), r(ch.threshold), r(ch.value),
+                           c(conforms_text(ch.status), status_cls(ch.status))});
   }
   {
     TableBlock& t = B.table("Simulation settings", {"Setting", "Value"}, {2.0, 5.0}, "kv");
@@ -678,10 +675,13 @@ Document make_document(const Dossier& d) {
   // 5 Checks.
   B.section("checks", "5", "Checks");
   B.para(
-      "Each check with its value, threshold and margin (positive: on the safe side). PASS and FAIL compare the "
-      "simulated value with the threshold; N.A. means the scene lacks what the check needs (the note says what). "
-      "Thresholds come from the ETAG 27 table in templates/dossier/etag27.json, the energy balance limit is the "
-      "project's own. " +
+      "First the test conditions (Section 3: does the run test what " + e.basis +
+      " tests?), then each check of the kit with its value, threshold and margin (positive: on the safe side). "
+      "PASS and FAIL compare the simulated value with the threshold; N.A. means the scene lacks what the check needs "
+      "(the note says what). The verdict is FAIL when a check fails, NOT A VALID TEST when every check passes but a "
+      "test condition does not conform, PASS otherwise. Thresholds come from the ETAG 27 table in "
+      "templates/dossier/etag27.json; the energy balance limit, the stopped speed and the impact point's tolerance are "
+      "the project's own. " +
       doc.verdict + ".");
   {
     TableBlock& t = B.table("Checks", {"#", "Check", "Launch", "Value", "Threshold", "Margin", "Result"},
@@ -689,7 +689,8 @@ Document make_document(const Dossier& d) {
     int k = 0;
     for (const Check& ch : d.checks)
       t.rows.push_back({n(std::to_string(++k)), r(ch.name, "strong"), c(ch.launch), r(ch.value), r(ch.threshold),
-                        n(ch.margin), c(status_text(ch.status), status_cls(ch.status))});
+                        n(ch.margin),
+                        c(ch.condition ? conforms_text(ch.status) : status_text(ch.status), status_cls(ch.status))});
     std::vector<std::string> notes;
     k = 0;
     for (const Check& ch : d.checks) {

@@ -514,10 +514,13 @@ Dossier build_dossier(const std::string& run_dir, const ReportOptions& o) {
     }
     L.h_min_m = jnum(pi, "min_height_m");
     L.h_min_ratio = jnum(pi, "min_height_ratio");
-    if (L.h_ratio) L.category = height_category(d.etag, *L.h_ratio);
     L.boulder_speed_end = jnum(ph, "boulder_speed_m_s");
     L.stopped = jbool(ph, "boulder_stopped");
     L.passed = jbool(ph, "boulder_passed");
+    L.fate = block_fate(L, d.etag);
+    // A residual height is classified only with the block at rest in the net.
+    const bool at_rest = L.fate == BlockFate::kHeld || L.fate == BlockFate::kUnknown;
+    if (L.h_ratio && at_rest) L.category = height_category(d.etag, *L.h_ratio);
     // Sensor peaks over the launch (impact start to hold end), from the series.
     for (const SensorSeries& ss : d.sensors) {
       SensorPeak pk;

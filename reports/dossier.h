@@ -102,6 +102,15 @@ struct KeyFrame {
   int image_frame = -1;
 };
 
+// What became of the block in a launch, decided once (block_fate) and read by every place
+// that shows it: the summary table, the checks, the residual height classification.
+enum class BlockFate {
+  kUnknown,        // no block in the scene at the end of the launch
+  kHeld,           // in the net, slower than the stopped speed at the end of the hold
+  kPassedThrough,  // went through the barrier
+  kStillMoving,    // in the net but still moving at the end of the hold (no rest to measure h_R in)
+};
+
 struct Launch {
   int number = 1;
   std::string label;                         // "MEL launch", "SEL launch 1", "Launch 2"
@@ -126,6 +135,7 @@ struct Launch {
   std::string category;  // from h_ratio, "" when no heights
   Opt boulder_speed_end;
   std::optional<bool> stopped, passed;
+  BlockFate fate = BlockFate::kUnknown;
   std::vector<SensorPeak> sensors;
   std::vector<DeviceResult> devices;  // state at the end of the launch (hold)
   // Where the launch energy went, from the ledger before the impact to the end of the hold:
@@ -147,7 +157,24 @@ struct Check {
   std::string launch;  // "SEL launch 1", "run"
   std::string value, threshold, margin;
   Status status = Status::kNA;
-  std::string note;  // why N.A., or what the value means
+  std::string note;        // why N.A., or what the value means
+  bool condition = false;  // a test condition (the ETAG set-up: block, speed, impact point),
+                           //   not a performance of the kit: FAIL reads "does not conform"
+};
+
+// The dossier's verdict, decided once (verdict()) and shown on the cover, in the summary,
+// in the checks section and by `netfall certify`.
+struct Verdict {
+  enum Level {
+    kPass,
+    kFail,
+    kNotValid
+  } level = kPass;                                        // kNotValid: every check passes but a
+                                                          //   test condition does not conform
+  int pass = 0, fail = 0, na = 0;                         // performance checks
+  int conditions = 0, not_conforming = 0, unchecked = 0;  // test conditions
+  std::string word;                                       // "PASS", "FAIL", "NOT A VALID TEST"
+  std::string line;  // "PASS: 9 PASS, 0 FAIL, 0 N.A. among 9 checks; test conditions: 5 of 5 conform; category A"
 };
 
 struct PhaseRow {
@@ -254,7 +281,12 @@ Dossier build_dossier(const std::string& run_dir, const ReportOptions& o);
 // Parses the scene text for the kit description, the blocks and the launches (kit.cpp).
 void read_scene(const std::string& scene_text, Dossier& d, std::vector<LaunchSpec>& launches);
 
-// Evaluates the checks table (dossier.cpp).
+// Evaluates the checks table, the test conditions among them (checks.cpp).
 void evaluate_checks(Dossier& d);
+// The block's fate in a launch, from its speed at the end of the hold and whether it went
+// through (checks.cpp).
+BlockFate block_fate(const Launch& L, const Etag27& e);
+// The verdict of the checks evaluate_checks made (checks.cpp).
+Verdict verdict(const Dossier& d);
 
 }  // namespace nf::report

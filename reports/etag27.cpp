@@ -65,6 +65,8 @@ Etag27 parse_etag27(const std::string& text, const std::string& origin) {
   e.density_min = d[0].get<double>();
   e.density_max = d[1].get<double>();
   e.block_over_mesh = number(j, "block_min_size_over_mesh_opening");
+  e.modules = static_cast<int>(number(j, "functional_modules"));
+  e.impact_offset_max = number(need(j, "impact_point"), "max_offset_of_module_width");
   const auto& s = need(j, "simulation");
   e.balance_max_rel = number(s, "energy_balance_max_rel");
   e.stopped_speed = number(s, "stopped_speed_m_s");

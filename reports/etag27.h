@@ -22,6 +22,9 @@ struct Etag27 {
   double min_speed = 25;                          // [m/s]
   double density_min = 2400, density_max = 2700;  // [kg/m^3]
   double block_over_mesh = 3;                     // smallest block dimension / mesh opening
+  int modules = 3;                                // functional modules of the kit under test
+  double impact_offset_max = 0.05;                // impact point off the middle module's centre,
+                                                  //   along the barrier / module width (project choice)
   double balance_max_rel = 0.01;                  // simulation: energy balance error
   double stopped_speed = 0.5;                     // simulation: [m/s]
   double force_cfc = 60;                          // [Hz] channel frequency class of the reported forces

@@ -69,6 +69,9 @@ ReportResult write_reports(const std::string& run_dir, const ReportOptions& o) {
   }
   res.html = html.string();
   res.pdf = pdf.string();
+  const report::Verdict v = report::verdict(d);
+  res.verdict = v.line;
+  res.failed = v.level == report::Verdict::kFail;
   return res;
 }
 

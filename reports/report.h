@@ -24,6 +24,9 @@ struct ReportOptions {
 struct ReportResult {
   std::string html, pdf;  // paths written
   int pages = 0;          // pages of the PDF
+  // The dossier's verdict: "PASS: 9 PASS, 0 FAIL, 0 N.A. among 9 checks; test conditions: ..."
+  std::string verdict;
+  bool failed = false;  // the verdict is FAIL (a check fails; not a non-conforming test condition)
 };
 
 // Throws std::runtime_error with a message naming the file and what is wrong (missing or

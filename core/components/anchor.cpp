@@ -26,6 +26,12 @@ void build(Table& root, ModelBuilder& b) {
   }
 }
 
+int peak_count(const Model& m) { return m.anchors.size(); }
+std::string peak_name(const Model& m, int anchor) { return m.anchors.name[anchor]; }
+void peak_read(const Model& m, const State& s, double* force) {
+  for (int a = 0; a < m.anchors.size(); ++a) force[a] = s.reaction[a].norm();
+}
+
 void describe(const Model& m, std::vector<KitRow>& rows) {
   const Anchors& a = m.anchors;
   std::vector<std::string> names, rel;

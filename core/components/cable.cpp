@@ -115,6 +115,17 @@ std::string section_text(double diameter, double area, double youngs, double lin
   return s + ", pretension " + (pretension > 0 ? fmt::kN(pretension, 1) : std::string("none"));
 }
 
+int peak_count(const Model& m) { return static_cast<int>(m.cables.size()); }
+std::string peak_name(const Model& m, int cable) { return m.cables[cable].name; }
+void peak_read(const Model& m, const State& s, double* force) {
+  for (size_t c = 0; c < m.cables.size(); ++c) {
+    const CableInfo& ci = m.cables[c];
+    double f = 0;  // [N]
+    for (int b = ci.first_bar; b < ci.first_bar + ci.n_bars; ++b) f = std::max(f, s.tension[b]);
+    force[c] = f;
+  }
+}
+
 void describe(const Model& m, std::vector<KitRow>& rows) {
   for (const CableInfo& c : m.cables) {
     if (c.source == "cable_grid" || c.n_bars == 0) continue;  // a grid describes its own

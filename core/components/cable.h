@@ -24,6 +24,10 @@ void build(Table& root, ModelBuilder& b);  // [[cable]]
 int count(const Model& m);
 // The kit table's rows of the plain cables (and of the sliding cables that slide nowhere).
 void describe(const Model& m, std::vector<KitRow>& rows);
+// Reported forces: each cable's largest bar tension.
+int peak_count(const Model& m);
+std::string peak_name(const Model& m, int cable);
+void peak_read(const Model& m, const State& s, double* force);
 // A cable section in words: "Ø 22.0 mm, A = 245 mm², E = 100 GPa, 2.0 kg/m, pretension none".
 std::string section_text(double diameter, double area, double youngs, double linear_density, double pretension);
 void forces(const Model& m, State& s);

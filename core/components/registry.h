@@ -98,6 +98,14 @@ struct ComponentKind {
   // Dossier rows: this kind's rows of the kit table, from the Model as built, written to
   // summary.json ("kit") for the reports.
   void (*describe)(const Model& m, std::vector<KitRow>& rows) = nullptr;
+
+  // Reported forces: the elements whose peak force the dossier tables beside the named
+  // sensors (each cable's largest tension, each anchor's reaction), read at the sensor
+  // rate by the runner (procedures/observers.h, ElementPeaks).
+  const char* peak_quantity = nullptr;                                         // "cable tension"
+  int (*peak_count)(const Model& m) = nullptr;                                 // elements reported
+  std::string (*peak_name)(const Model& m, int i) = nullptr;                   // element i's name
+  void (*peak_read)(const Model& m, const State& s, double* force) = nullptr;  // [N] each one's now
 };
 
 // Registry in build order (points before the cables that use them, ...).

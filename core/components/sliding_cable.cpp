@@ -168,6 +168,17 @@ void build(Table& root, ModelBuilder& b) {
 
 int count(const Model& m) { return m.sliding.segments(); }
 
+int peak_count(const Model& m) { return m.sliding.size(); }
+std::string peak_name(const Model& m, int cable) { return m.sliding.name[cable]; }
+void peak_read(const Model& m, const State& s, double* force) {
+  const SlidingCables& sc = m.sliding;
+  for (int c = 0; c < sc.size(); ++c) {
+    double f = 0;  // [N]
+    for (int k = sc.first[c]; k < sc.first[c] + sc.count[c]; ++k) f = std::max(f, s.slide.tension[k]);
+    force[c] = f;
+  }
+}
+
 void describe(const Model& m, std::vector<KitRow>& rows) {
   const SlidingCables& sc = m.sliding;
   const bool declared = sc.size() > 0 || std::any_of(m.cables.begin(), m.cables.end(),

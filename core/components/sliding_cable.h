@@ -13,6 +13,10 @@ enum class Curtain { kCEF, kCENF, kNCE, kNSL };
 void build(Table& root, ModelBuilder& b);  // [[sliding_cable]] and the root key `curtain`
 int count(const Model& m);
 void describe(const Model& m, std::vector<KitRow>& rows);  // the curtain switch and each cable
+// Reported forces: each sliding cable's largest segment tension.
+int peak_count(const Model& m);
+std::string peak_name(const Model& m, int cable);
+void peak_read(const Model& m, const State& s, double* force);
 // kSliding where a point slides (NSL turns cables into bars), kSlidingFriction with friction.
 uint32_t effects(const Model& m);
 void init_state(const Model& m, State& s);

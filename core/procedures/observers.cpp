@@ -24,6 +24,33 @@ void SensorSampler::read(const Model& m, const State& s) {
 
 void SensorSampler::reset_max() { std::fill(max.begin(), max.end(), 0.0); }
 
+ElementPeaks::ElementPeaks(const Model& m) {
+  const std::vector<ComponentKind>& all = component_kinds();
+  for (int k = 0; k < static_cast<int>(all.size()); ++k) {
+    if (!all[k].peak_read || !all[k].count || all[k].count(m) == 0) continue;
+    const int n = all[k].peak_count(m);
+    if (n == 0) continue;
+    kinds.push_back(k);
+    first.push_back(static_cast<int>(name.size()));
+    for (int i = 0; i < n; ++i) kind.push_back(k), name.push_back(all[k].peak_name(m, i));
+  }
+  now.assign(name.size(), 0.0);
+  peak.assign(name.size(), 0.0);
+  t_peak.assign(name.size(), 0.0);
+}
+
+void ElementPeaks::read(const Model& m, const State& s) {
+  const std::vector<ComponentKind>& all = component_kinds();
+  for (size_t j = 0; j < kinds.size(); ++j) all[kinds[j]].peak_read(m, s, now.data() + first[j]);
+  for (size_t e = 0; e < now.size(); ++e)
+    if (now[e] > peak[e]) peak[e] = now[e], t_peak[e] = s.t;
+}
+
+void ElementPeaks::reset() {
+  std::fill(peak.begin(), peak.end(), 0.0);
+  std::fill(t_peak.begin(), t_peak.end(), 0.0);
+}
+
 void EnergyWatch::start(const State& s) {
   e0 = s.energy.total();
   grav0 = s.energy.gravitational;

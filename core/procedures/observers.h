@@ -20,6 +20,20 @@ struct SensorSampler {
   std::vector<double> value, max;  // (n_sensor) [N]
 };
 
+// The reported forces of every element the kinds offer (ComponentKind::peak_read: each
+// cable's largest tension, each anchor's reaction): the largest since reset() and when.
+struct ElementPeaks {
+  explicit ElementPeaks(const Model& m);
+  void read(const Model& m, const State& s);  // the forces now, and the peaks
+  void reset();
+  std::vector<int> kind;           // (n_elem) index in component_kinds()
+  std::vector<std::string> name;   // (n_elem) cold
+  std::vector<double> now, peak;   // (n_elem) [N]
+  std::vector<double> t_peak;      // (n_elem) [s]
+  std::vector<int> first;          // (n_kind with the hook) first element of each such kind
+  std::vector<int> kinds;          // (n_kind with the hook) its index in component_kinds()
+};
+
 // The energy balance: its relative error is |E(t) - E(0)| over the largest energy that
 // moved (kinetic + elastic + dissipated + change of gravitational). A run is unstable when
 // the energy grows without a source, a state turns non-finite or a speed passes 2000 m/s.

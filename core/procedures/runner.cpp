@@ -113,6 +113,7 @@ struct RunContext {
         opt(options),
         clock{model, state},
         sensors(model),
+        peaks(model),
         actions{model, state, options.profile},
         wall0(Clock::now()),
         r(result) {}
@@ -122,6 +123,7 @@ struct RunContext {
   RunWriter* out = nullptr;
   Sampling clock;
   SensorSampler sensors;
+  ElementPeaks peaks;
   EnergyWatch watch;
   LooseNodes loose;
   BoulderActions actions;
@@ -237,6 +239,17 @@ nlohmann::json phase_json(RunContext& c, int k, const PhaseRecord& rec) {
   nlohmann::json sj = nlohmann::json::object();
   for (int n = 0; n < m.sensors.size(); ++n) sj[m.sensors.name[n]] = {{"max_tension_N", c.sensors.max[n]}};
   pj["sensors"] = sj;
+  if (!c.peaks.name.empty()) {
+    // Every reported element's peak in the phase, at the sensor rate, raw (unfiltered).
+    nlohmann::json ej = nlohmann::json::array();
+    for (size_t e = 0; e < c.peaks.name.size(); ++e)
+      ej.push_back({{"kind", component_kinds()[c.peaks.kind[e]].name},
+                    {"quantity", component_kinds()[c.peaks.kind[e]].peak_quantity},
+                    {"name", c.peaks.name[e]},
+                    {"peak_N", c.peaks.peak[e]},
+                    {"t_s", c.peaks.t_peak[e]}});
+    pj["element_peaks"] = ej;
+  }
   pj["energy"] = ledger_json(s.energy, c.watch);
   return pj;
 }
@@ -313,6 +326,7 @@ int64_t phase_steps(RunContext& c, const Phase& p, PhaseRecord& rec, const std::
     if (p.boulder >= 0 && rec.impact.step(s, p, c.dir)) return i + 1;
     if (c.clock.due(c.clock.sensor_every)) {
       c.sensors.read(m, s);
+      c.peaks.read(m, s);
       if (c.out) c.out->append_sensors(s.t, c.sensors.value.data());
     }
     if (c.clock.due(c.clock.frame_every) && !frame(c, p, rec, x_start, wscale, relaxation)) return i + 1;
@@ -349,6 +363,7 @@ nlohmann::json run_phase(RunContext& c, int k) {
   c.clock.set_dt(relaxation.step());
   rec.dt_min = rec.dt_max = s.dt;
   c.sensors.reset_max();
+  c.peaks.reset();
   rec.defl.t_max = rec.t_start;
   const PhaseSpan span{k, rec.t_start};
   for (const ComponentKind& kind : component_kinds())

@@ -9,6 +9,7 @@
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <sys/file.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <QByteArray>
@@ -22,6 +23,7 @@
 #include <sstream>
 #include <string>
 
+#include "document.h"
 #include "dossier.h"
 #include "etag27.h"
 #include "histories.h"
@@ -29,7 +31,9 @@
 #include "measures/channel_filter.h"
 #include "model/builder.h"
 #include "procedures/runner.h"
+#include "qt_app.h"
 #include "report.h"
+#include "writers.h"
 
 namespace fs = std::filesystem;
 
@@ -397,6 +401,116 @@ TEST(Dossier, ModelFollowsTheRun) {
   }
 }
 
+// The test conditions are checks: each one is marked, and one that does not conform makes
+// the verdict NOT A VALID TEST (or FAIL when a check of the kit fails too).
+TEST(Dossier, TestConditionsAreChecks) {
+  const nf::report::Dossier d = nf::report::build_dossier(runs().mini.string(), {});
+  auto find = [&](const std::string& name, const std::string& of) -> const nf::report::Check* {
+    for (const auto& c : d.checks)
+      if (c.name == name && c.launch == of) return &c;
+    return nullptr;
+  };
+  // Two posts: one module, not the three of ETAG 27.
+  const nf::report::Check* mod = find("Functional modules", "kit");
+  ASSERT_TRUE(mod);
+  EXPECT_TRUE(mod->condition);
+  EXPECT_EQ(mod->value.rfind("1 module", 0), 0u) << mod->value;
+  EXPECT_EQ(mod->status, nf::report::Status::kFail);
+  // 20 m/s, under the 25 m/s of the guideline.
+  const nf::report::Check* v = find("Impact speed", "SEL launch 1");
+  ASSERT_TRUE(v);
+  EXPECT_TRUE(v->condition);
+  EXPECT_EQ(v->value, "20.00 m/s");
+  EXPECT_EQ(v->status, nf::report::Status::kFail);
+  // The target is the module's centre along the barrier.
+  const nf::report::Check* p = find("Impact point", "SEL launch 1");
+  ASSERT_TRUE(p);
+  EXPECT_EQ(p->status, nf::report::Status::kPass) << p->value;
+  // A 0.3 m block on R275 rings: 1.09 times the mesh opening.
+  const nf::report::Check* m = find("Smallest block size / mesh opening", "block");
+  ASSERT_TRUE(m);
+  EXPECT_EQ(m->value.rfind("1.09 (", 0), 0u) << m->value;
+  EXPECT_EQ(m->status, nf::report::Status::kFail);
+  // A cable net on no posts: neither modules nor a mesh opening, and the notes say why.
+  const nf::report::Dossier n = nf::report::build_dossier(runs().net.string(), {});
+  for (const auto& c : n.checks)
+    if (c.name == "Functional modules" || c.name == "Smallest block size / mesh opening" || c.name == "Impact point") {
+      EXPECT_EQ(c.status, nf::report::Status::kNA) << c.name;
+      EXPECT_FALSE(c.note.empty()) << c.name;
+    }
+  const nf::report::Verdict vd = nf::report::verdict(d);
+  int conditions = 0, not_conforming = 0;
+  for (const auto& c : d.checks)
+    conditions += c.condition, not_conforming += c.condition && c.status == nf::report::Status::kFail;
+  EXPECT_EQ(vd.conditions, conditions);
+  EXPECT_EQ(vd.not_conforming, not_conforming);
+  EXPECT_NE(vd.level, nf::report::Verdict::kPass);
+  EXPECT_EQ(vd.line.rfind(vd.word + ": ", 0), 0u) << vd.line;
+  // The cover, the summary and Section 5 show that one line.
+  const nf::report::Document doc = nf::report::make_document(d);
+  EXPECT_EQ(doc.verdict, vd.line + " (Section 5)");
+}
+
+// One decision for the block: a block still moving at the end of its last phase is neither
+// "stopped and held" in the summary table nor given a residual height category.
+TEST(Dossier, OneVerdictForTheBlock) {
+  nf::report::Dossier d = nf::report::build_dossier(runs().mini.string(), {});
+  ASSERT_FALSE(d.launches.empty());
+  nf::report::Launch& L = d.launches.back();
+  L.boulder_speed_end = 2.36;
+  L.stopped = true;
+  L.passed = false;
+  L.fate = nf::report::block_fate(L, d.etag);
+  L.category.clear();
+  EXPECT_EQ(L.fate, nf::report::BlockFate::kStillMoving);
+  nf::report::evaluate_checks(d);
+  for (const auto& c : d.checks) {
+    if (c.launch != L.label) continue;
+    if (c.name == "Block stopped") {
+      EXPECT_EQ(c.status, nf::report::Status::kFail);
+    }
+    if (c.name == "Residual height category") {
+      EXPECT_EQ(c.status, nf::report::Status::kNA);
+    }
+  }
+  const nf::report::Verdict vd = nf::report::verdict(d);
+  EXPECT_EQ(vd.level, nf::report::Verdict::kFail);
+  nf::report::ensure_qt();
+  const std::string html = nf::report::render_html(nf::report::make_document(d));
+  EXPECT_NE(html.find("no: 2.36 m/s at the end of " + L.hold_name), std::string::npos);
+  EXPECT_NE(html.find("not classified: block still moving"), std::string::npos);
+  // Stopped: the same launch is held and classified.
+  L.boulder_speed_end = 0.01;
+  L.fate = nf::report::block_fate(L, d.etag);
+  EXPECT_EQ(L.fate, nf::report::BlockFate::kHeld);
+  L.passed = true;
+  EXPECT_EQ(nf::report::block_fate(L, d.etag), nf::report::BlockFate::kPassedThrough);
+}
+
+// `netfall certify` prints the verdict line and exits 5 when a check fails.
+TEST(Reports, CertifyPrintsTheVerdictAndExitsOnFail) {
+  const Folder tmp(runs().mini, false, false);
+  const fs::path scene = tmp.path() / "mini.toml";
+  spit(scene, kMiniScene);
+  const fs::path out = tmp.path() / "run";
+  // Brakes with a 1 mm stroke reach it: "Brakes within stroke" fails.
+  std::string sets;
+  for (int k = 0; k < 4; ++k) sets += " --set dissipator." + std::to_string(k) + ".stroke=0.001";
+  const std::string cmd = std::string(NETFALL_BIN) + " certify " + scene.string() + " --test SEL --quiet --out " +
+                          out.string() + sets + " > " + (tmp.path() / "out.txt").string() + " 2>&1";
+  const int rc = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(rc));
+  const std::string text = slurp(tmp.path() / "out.txt");
+  EXPECT_EQ(WEXITSTATUS(rc), 5) << text;
+  std::smatch mt;
+  ASSERT_TRUE(std::regex_search(
+      text, mt,
+      std::regex(
+          R"(verdict: FAIL: \d+ PASS, [1-9]\d* FAIL, \d+ N\.A\. among \d+ checks; test conditions: \d+ of \d+ conform)")))
+      << text;
+  EXPECT_TRUE(fs::exists(out / "dossier.pdf"));
+}
+
 // The forces are reported through the CFC 60 channel (templates/dossier/etag27.json): the
 // curves and the peaks from the filtered series, the raw peak beside it, both over the
 // launch window.
@@ -472,6 +586,10 @@ TEST(Reports, PdfPagesAndChecksTable) {
                         "Run completed",
                         "Energy balance",
                         "Impact speed",
+                        "Functional modules",
+                        "Block density",
+                        "Impact point",
+                        "does not conform",
                         "Block stopped",
                         "Residual height category",
                         "No rupture of connecting",
@@ -500,7 +618,7 @@ TEST(Reports, PdfPagesAndChecksTable) {
                       res.pdf + "' -",
                   &page_text),
             0);
-  EXPECT_NE(page_text.find("Each check with its value"), std::string::npos) << page_text.substr(0, 400);
+  EXPECT_NE(page_text.find("then each check of the kit with its value"), std::string::npos) << page_text.substr(0, 400);
   EXPECT_NE(page_text.find("Block stopped"), std::string::npos);
 }
 
