@@ -165,6 +165,7 @@ int cmd_certify(const std::string& scene, const std::string& test, double energy
     keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
     viz::RenderOptions vo;
     vo.frames = keys;
+    vo.out_subdir = "key_frames";  // its own folder: a later `netfall render` series never replaces them
     vo.view = "side";  // along the barrier: the elongation and the pocket read at a glance
     const viz::RenderResult vr = viz::render_run(out, vo);
     if (movie) {

@@ -219,6 +219,31 @@ void sensitivity_table(Builder& B, const Dossier& d) {
       fs::path(S.file).filename().string() + ".");
 }
 
+// Every cable's and every anchor's largest force in the launch, largest first: the forces a
+// test reports in cables and anchors, whether or not a sensor is on them.
+void element_tables(Builder& B, const Dossier& d, const Launch& L) {
+  for (const char* group : {"cables", "anchors"}) {
+    const bool anchors = std::string(group) == "anchors";
+    std::vector<const ElementPeak*> rows;
+    for (const ElementPeak& e : L.elements)
+      if ((e.kind == "anchor") == anchors) rows.push_back(&e);
+    if (rows.empty()) continue;
+    const size_t shown = std::min<size_t>(rows.size(), 20);
+    TableBlock& t = B.table(L.label + ": largest force in every " + (anchors ? "anchor" : "cable") + " (raw, at " +
+                                fmt::sig(d.force_rate, 3) + " Hz, from the element forces)",
+                            {anchors ? "Anchor" : "Cable", "Kind", "Peak force", "At t"}, {1.8, 1.6, 1.3, 1.3});
+    for (size_t k = 0; k < shown; ++k) {
+      const ElementPeak& e = *rows[k];
+      std::string kind = e.kind;
+      std::replace(kind.begin(), kind.end(), '_', ' ');
+      t.rows.push_back({c(e.name, "strong"), c(kind), n(fmt::kN(e.peak_N, 2)), n(fmt::s(e.t_s))});
+    }
+    if (shown < rows.size())
+      B.para("The " + std::to_string(rows.size() - shown) + " other " + group + " carry less than " +
+             fmt::kN(rows[shown - 1]->peak_N, 2) + " (summary.json, element_peaks, has them all).");
+  }
+}
+
 }  // namespace
 
 Document make_document(const Dossier& d) {
@@ -300,7 +325,8 @@ Document make_document(const Dossier& d) {
     row("Residual height h_R (block in the net)", [&](const Launch& L) {
       if (L.fate == BlockFate::kPassedThrough) return n("not applicable: block passed through");
       if (L.fate == BlockFate::kStillMoving && L.h_residual_m)
-        return n(fmt::m(*L.h_residual_m, 2) + " at the end of " + L.hold_name + ", block still moving (not a residual state)");
+        return n(fmt::m(*L.h_residual_m, 2) + " at the end of " + L.hold_name +
+                 ", block still moving (not a residual state)");
       return n(L.h_residual_m ? fmt::m(*L.h_residual_m, 2) + " (" + fmt::pct(*L.h_ratio) + ")" : kDash);
     });
     row("Residual height category", [&](const Launch& L) {
@@ -324,12 +350,19 @@ Document make_document(const Dossier& d) {
       }
       return c(kDash);
     });
-    row("Largest measured force", [&](const Launch& L) {
+    row("Largest force at a measuring point", [&](const Launch& L) {
       const SensorPeak* best = nullptr;
       for (const SensorPeak& p : L.sensors)
         if (!best || p.peak_N > best->peak_N) best = &p;
       return c(best ? fmt::kN(best->peak_N) + " (" + best->name + ")" : kDash);
     });
+    for (const bool anchors : {false, true})
+      row(anchors ? "Largest anchor force (element forces)" : "Largest cable force (element forces)",
+          [&](const Launch& L) {
+            for (const ElementPeak& e : L.elements)  // largest first
+              if ((e.kind == "anchor") == anchors) return c(fmt::kN(e.peak_N) + " (" + e.name + ")");
+            return c(kDash);
+          });
     row("Brake stroke used (largest)", [&](const Launch& L) {
       double u = -1;
       for (const DeviceResult& dv : L.devices)
@@ -550,6 +583,7 @@ Document make_document(const Dossier& d) {
         s.rows.push_back({c(p.name, "strong"), n(fmt::kN(p.peak_N, 2)),
                           n(std::isfinite(p.t_peak_s) ? fmt::s(p.t_peak_s) : kDash), n(fmt::kN(p.peak_raw_N, 2))});
     }
+    element_tables(B, d, L);
     if (!L.devices.empty()) {
       TableBlock& s =
           B.table(L.label + ": energy dissipating devices (state at the end of " + L.hold_name + ")",
@@ -710,8 +744,9 @@ Document make_document(const Dossier& d) {
       "positions in run.h5; rendered frames come from the viz layer (netfall render).");
   if (d.rendered.empty())
     B.note(
-        "No rendered frames: none were rendered for this run (netfall render DIR writes DIR/frames/frame_NNNNN.png, "
-        "which the dossier then embeds).",
+        "No rendered frames: none were rendered for this run (netfall certify renders the key frames into "
+        "DIR/key_frames/, netfall render DIR a series into DIR/frames/; the dossier embeds a key frame's own image "
+        "only).",
         "info");
   int kli = 0;
   for (const Launch& L : d.launches) {
@@ -720,20 +755,17 @@ Document make_document(const Dossier& d) {
     TableBlock& t = B.table(L.label + ": key frames", {"Key frame", "Frame", "Time", "Elongation", "Rendered image"},
                             {1.6, 0.8, 1.0, 1.1, 2.4});
     for (const KeyFrame& kf : L.key_frames)
-      t.rows.push_back(
-          {c(kf.what, "strong"), n(std::to_string(kf.frame)), n(fmt::s(kf.t)), n(fmt::m(d.hist.elongation[kf.frame])),
-           c(kf.image.empty() ? "none rendered"
-                              : std::filesystem::path(kf.image).filename().string() +
-                                    (kf.image_frame == kf.frame
-                                         ? ""
-                                         : " (nearest rendered, frame " + std::to_string(kf.image_frame) + ")"))});
+      t.rows.push_back({c(kf.what, "strong"), n(std::to_string(kf.frame)), n(fmt::s(kf.t)),
+                        n(fmt::m(d.hist.elongation[kf.frame])),
+                        c(kf.image.empty() ? "not rendered at this frame"
+                                           : std::filesystem::path(kf.image).parent_path().filename().string() + "/" +
+                                                 std::filesystem::path(kf.image).filename().string())});
     if (L.key_frames.empty()) B.para("No frame of this launch was written.");
     std::vector<FigureBlock> imgs;
     for (const KeyFrame& kf : L.key_frames) {
       if (kf.image.empty()) continue;
       FigureBlock f;
-      f.caption = L.label + ", " + kf.what + " (t = " + fmt::s(kf.t) + ")" +
-                  (kf.image_frame == kf.frame ? "" : "; nearest rendered frame " + std::to_string(kf.image_frame));
+      f.caption = L.label + ", " + kf.what + " (t = " + fmt::s(kf.t) + ")";
       f.image_path = kf.image;
       f.aspect = 0.5625;
       f.width = 1.0 / 3.0;

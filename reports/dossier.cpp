@@ -521,6 +521,24 @@ Dossier build_dossier(const std::string& run_dir, const ReportOptions& o) {
     // A residual height is classified only with the block at rest in the net.
     const bool at_rest = L.fate == BlockFate::kHeld || L.fate == BlockFate::kUnknown;
     if (L.h_ratio && at_rest) L.category = height_category(d.etag, *L.h_ratio);
+    // Every cable's and anchor's largest force over the impact and its hold.
+    {
+      std::map<std::string, size_t> at;  // kind/name -> index in L.elements
+      for (int ph = L.impact; ph <= L.hold; ++ph)
+        if (sp[ph].contains("element_peaks"))
+          for (const auto& e : sp[ph]["element_peaks"]) {
+            ElementPeak pk{jstr(e, "kind"), jstr(e, "quantity"), jstr(e, "name"), jnum(e, "peak_N").value_or(0),
+                           jnum(e, "t_s").value_or(0)};
+            const std::string key = pk.kind + "/" + pk.name;
+            auto it = at.find(key);
+            if (it == at.end())
+              at[key] = L.elements.size(), L.elements.push_back(pk);
+            else if (pk.peak_N > L.elements[it->second].peak_N)
+              L.elements[it->second] = pk;
+          }
+      std::stable_sort(L.elements.begin(), L.elements.end(),
+                       [](const ElementPeak& a, const ElementPeak& b) { return a.peak_N > b.peak_N; });
+    }
     // Sensor peaks over the launch (impact start to hold end), from the series.
     for (const SensorSeries& ss : d.sensors) {
       SensorPeak pk;
@@ -621,12 +639,16 @@ Dossier build_dossier(const std::string& run_dir, const ReportOptions& o) {
     d.notes.push_back("The scene plans " + std::to_string(specs.size()) + " launches; the run stopped after " +
                       std::to_string(d.launches.size()) + ".");
 
-  // Rendered frames (viz): the given PNGs, else DIR/frames/*.png.
+  // Rendered frames (viz): the given PNGs, else the key frames certify rendered
+  // (DIR/key_frames/*.png) and the series of netfall render (DIR/frames/*.png).
   std::vector<std::string> pngs = o.key_frames;
-  if (pngs.empty() && fs::is_directory(fs::path(run_dir) / "frames", ec)) {
-    for (const auto& e : fs::directory_iterator(fs::path(run_dir) / "frames", ec))
-      if (e.path().extension() == ".png") pngs.push_back(e.path().string());
-    std::sort(pngs.begin(), pngs.end());
+  for (const char* sub : {"key_frames", "frames"}) {
+    if (!o.key_frames.empty() || !fs::is_directory(fs::path(run_dir) / sub, ec)) continue;
+    std::vector<std::string> found;
+    for (const auto& e : fs::directory_iterator(fs::path(run_dir) / sub, ec))
+      if (e.path().extension() == ".png") found.push_back(e.path().string());
+    std::sort(found.begin(), found.end());
+    pngs.insert(pngs.end(), found.begin(), found.end());
   }
   for (const std::string& p : pngs)
     if (!fs::is_regular_file(p, ec)) throw std::runtime_error(p + ": key frame image not found");
@@ -635,14 +657,9 @@ Dossier build_dossier(const std::string& run_dir, const ReportOptions& o) {
     std::vector<std::pair<int, std::string>> numbered;
     for (const std::string& p : pngs) numbered.push_back({frame_number(p), p});
     for (Launch& L : d.launches)
-      for (KeyFrame& kf : L.key_frames) {
-        int best = -1;
-        for (const auto& [n, p] : numbered) {
-          if (n < 0) continue;
-          if (best < 0 || std::abs(n - kf.frame) < std::abs(best - kf.frame)) best = n, kf.image = p;
-        }
-        kf.image_frame = best;
-      }
+      for (KeyFrame& kf : L.key_frames)  // the frame itself or none: a neighbour would show another instant
+        for (const auto& [n, p] : numbered)
+          if (n == kf.frame && kf.image.empty()) kf.image = p, kf.image_frame = n;
   }
 
   evaluate_checks(d);

@@ -94,6 +94,13 @@ struct SensorPeak {
   double peak_raw_N = 0;            // the raw series' peak over the same window
 };
 
+// An element's largest force in a launch (summary.json element_peaks: every cable's
+// largest tension and every anchor's reaction, raw, at the sensor rate).
+struct ElementPeak {
+  std::string kind, quantity, name;  // "cable", "cable tension (largest over its bars)", "up2a"
+  double peak_N = 0, t_s = 0;
+};
+
 struct KeyFrame {
   std::string what;  // "first contact", "maximum elongation", "residual state"
   int frame = -1;
@@ -137,6 +144,7 @@ struct Launch {
   std::optional<bool> stopped, passed;
   BlockFate fate = BlockFate::kUnknown;
   std::vector<SensorPeak> sensors;
+  std::vector<ElementPeak> elements;  // over the impact and its hold, largest first
   std::vector<DeviceResult> devices;  // state at the end of the launch (hold)
   // Where the launch energy went, from the ledger before the impact to the end of the hold:
   // the net's plasticity, each dissipator, friction, damping during the impact, the

@@ -385,6 +385,19 @@ TEST(Dossier, ModelFollowsTheRun) {
                         "Brakes within stroke", "Post buckling margin", "Ring perimeter tension against ultimate"})
     EXPECT_TRUE(find(n, "SEL launch 1")) << n;
   EXPECT_EQ(find("Post buckling margin", "SEL launch 1")->status, nf::report::Status::kPass);
+  // Every cable's and anchor's largest force, largest first, whether or not a sensor is on it.
+  const nf::RunReader rr((r.mini / "run.h5").string());
+  std::vector<std::string> expected = rr.cable_names();
+  for (const std::string& a : rr.anchor_names()) expected.push_back(a);
+  ASSERT_EQ(L1.elements.size(), expected.size());
+  for (const std::string& e : expected) {
+    int found = 0;
+    for (const auto& pk : L1.elements) found += pk.name == e;
+    EXPECT_EQ(found, 1) << e;
+  }
+  for (size_t k = 1; k < L1.elements.size(); ++k) EXPECT_GE(L1.elements[k - 1].peak_N, L1.elements[k].peak_N);
+  EXPECT_GT(L1.elements[0].peak_N, 0);
+  EXPECT_GE(L1.elements[0].t_s, L1.t_start);
   EXPECT_EQ(find("Energy balance", "run")->status, nf::report::Status::kPass);
   EXPECT_FALSE(find("SEL h_R", "SEL launch 2"));  // launch 1 only
 
@@ -728,6 +741,37 @@ TEST(Reports, HtmlPrintsOnA4) {
   std::smatch m;
   ASSERT_TRUE(std::regex_search(info, m, std::regex(R"(Pages:\s+(\d+))")));
   EXPECT_GE(std::stoi(m[1].str()), 8);  // one page per section at least
+}
+
+// A series rendered at another stride (netfall render --every N) gives no key frame a
+// neighbour's image; the key frames certify renders into key_frames/ are used, whatever
+// frames/ holds.
+TEST(Reports, KeyFramesShowTheirOwnFrameOnly) {
+  Folder f(runs().mini);
+  const nf::report::Dossier d0 = nf::report::build_dossier(f.path().string(), {});
+  ASSERT_FALSE(d0.launches.empty());
+  const auto& keys = d0.launches[0].key_frames;
+  ASSERT_FALSE(keys.empty());
+  auto png = [&](const std::string& sub, int frame) {
+    fs::create_directories(f.path() / sub);
+    QImage img(64, 36, QImage::Format_RGB32);
+    img.fill(QColor(90, 90, 140));
+    char name[64];
+    std::snprintf(name, sizeof name, "frame_%05d.png", frame);
+    EXPECT_TRUE(img.save(QString::fromStdString((f.path() / sub / name).string())));
+    return (f.path() / sub / name).string();
+  };
+  // A series every 500 frames that misses every key frame.
+  for (int k = 0; k < 3; ++k)
+    if (std::none_of(keys.begin(), keys.end(), [&](const auto& kf) { return kf.frame == 500 * k; }))
+      png("frames", 500 * k);
+  const nf::report::Dossier d1 = nf::report::build_dossier(f.path().string(), {});
+  for (const auto& kf : d1.launches[0].key_frames) EXPECT_TRUE(kf.image.empty()) << kf.what << ": " << kf.image;
+  // The key frames' own images, in key_frames/.
+  std::vector<std::string> own;
+  for (const auto& kf : keys) own.push_back(png("key_frames", kf.frame));
+  const nf::report::Dossier d2 = nf::report::build_dossier(f.path().string(), {});
+  for (size_t k = 0; k < keys.size(); ++k) EXPECT_EQ(d2.launches[0].key_frames[k].image, own[k]);
 }
 
 TEST(Reports, RenderedKeyFramesAreEmbedded) {

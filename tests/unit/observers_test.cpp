@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include "components/registry.h"
 #include "step/energy.h"
 #include "step/step.h"
 #include "unit/kind_test_common.h"
@@ -99,6 +100,32 @@ TEST_F(Observers, SensorSamplerKeepsValuesAndMaxima) {
   EXPECT_EQ(sensors.max[0], t0);  // the largest since the reset
   sensors.reset_max();
   EXPECT_EQ(sensors.max[0], 0.0);
+}
+
+// Every cable's largest tension and every anchor's reaction, their peaks and when.
+TEST_F(Observers, ElementPeaksOfEveryCableAndAnchor) {
+  ElementPeaks peaks(m);
+  ASSERT_EQ(peaks.name.size(), 3u);  // cable c, anchors A and the ring's
+  EXPECT_EQ(peaks.name[0], "c");
+  EXPECT_EQ(peaks.name[1], "A");
+  EXPECT_EQ(component_kinds()[peaks.kind[0]].name, std::string("cable"));
+  EXPECT_EQ(component_kinds()[peaks.kind[1]].name, std::string("anchor"));
+  s.t = 0.25;
+  const double t0 = 1200.0;  // [N]
+  s.tension[0] = t0;
+  s.reaction[0] = Vec3(3.0, 0.0, 4.0);
+  peaks.read(m, s);
+  EXPECT_EQ(peaks.now[1], 5.0);
+  EXPECT_EQ(peaks.now[0], t0);
+  EXPECT_EQ(peaks.now[1], s.reaction[0].norm());
+  s.t = 0.5;
+  s.tension[0] = 0.5 * t0;
+  peaks.read(m, s);
+  EXPECT_EQ(peaks.now[0], 0.5 * t0);
+  EXPECT_EQ(peaks.peak[0], t0);  // the largest, at the time it was read
+  EXPECT_EQ(peaks.t_peak[0], 0.25);
+  peaks.reset();
+  EXPECT_EQ(peaks.peak[0], 0.0);
 }
 
 TEST_F(Observers, EnergyWatchStopsOnGrowthAndNamesTheFastestNode) {
