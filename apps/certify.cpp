@@ -129,7 +129,7 @@ int cmd_certify(const std::string& scene, const std::string& test, double energy
     m = build_model(doc);
   } catch (const SceneError& e) {
     std::fprintf(stderr, "%s\n", e.what());
-    return 1;
+    return e.unreadable ? 4 : 1;
   }
   if (out.empty()) out = (fs::path("runs") / (fs::path(scene).stem().string() + "_" + test)).string();
   RunResult r;

@@ -36,7 +36,7 @@ int cmd_check(const std::string& scene, const std::vector<std::string>& sets) {
     return 0;
   } catch (const nf::SceneError& e) {
     std::fprintf(stderr, "%s\n", e.what());
-    return kExitScene;
+    return e.unreadable ? kExitFiles : kExitScene;
   }
 }
 
@@ -47,7 +47,7 @@ int cmd_run(const std::string& scene, std::string out, const std::vector<std::st
     m = nf::load_model(scene, sets);
   } catch (const nf::SceneError& e) {
     std::fprintf(stderr, "%s\n", e.what());
-    return kExitScene;
+    return e.unreadable ? kExitFiles : kExitScene;
   }
   if (out.empty()) out = (std::filesystem::path("runs") / std::filesystem::path(scene).stem()).string();
   nf::RunResult r;
@@ -180,7 +180,10 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // --help and --version exit 0; every other command-line mistake is a usage error (2),
+    // whatever CLI11's own code for it.
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : 2;
   }
   if (*check) return cmd_check(scene, sets);
   if (*run) return cmd_run(scene, out, sets, force, quiet, profile);

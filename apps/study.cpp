@@ -36,7 +36,7 @@ int cmd_study_accuracy(const std::string& scene, std::string out, const std::vec
     base = load_model(scene, sets);
   } catch (const SceneError& e) {
     std::fprintf(stderr, "%s\n", e.what());
-    return 1;
+    return e.unreadable ? 4 : 1;
   }
   std::vector<study::Setting> settings =
       study::default_settings(base.dt, base.dt_critical, base.has(kSliding), base.has(kPlasticity));
@@ -107,7 +107,7 @@ int cmd_study_sensitivity(const std::string& scene, std::string out, const std::
     }
   } catch (const SceneError& e) {
     std::fprintf(stderr, "%s\n", e.what());
-    return 1;
+    return e.unreadable ? 4 : 1;
   }
   if (out.empty()) out = (fs::path("runs") / (fs::path(scene).stem().string() + "_sensitivity")).string();
   try {

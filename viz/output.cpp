@@ -17,6 +17,8 @@
 #include <vtkImageData.h>
 #include <vtkNew.h>
 #include <vtkPNGWriter.h>
+
+#include "io/run_folder.h"
 #include <vtkPointData.h>
 #include <vtkUnsignedCharArray.h>
 
@@ -68,6 +70,15 @@ void StagedFolder::commit() {
   // Move the old folder aside first, so the new one lands in one rename.
   std::string old;
   if (fs::exists(final_, ec)) {
+    // A user's own files in the folder come along (only netfall's frame_NNNNN.png are
+    // replaced, io/run_folder.h).
+    for (const auto& e : fs::directory_iterator(final_, ec)) {
+      const fs::path to = fs::path(staging_) / e.path().filename();
+      if (is_frame_image(e.path().filename().string()) || fs::exists(to)) continue;
+      std::error_code mv;
+      fs::rename(e.path(), to, mv);
+      if (mv) throw std::runtime_error("cannot keep " + e.path().string() + " in " + final_ + ": " + mv.message());
+    }
     old = final_ + ".old-" + unique_suffix();
     fs::rename(final_, old, ec);
     if (ec) throw std::runtime_error("cannot replace " + final_ + ": " + ec.message());
@@ -234,8 +245,12 @@ void encode_movie(const std::vector<std::string>& pngs, const std::string& out_m
     if (ec) throw std::runtime_error("cannot link " + pngs[i] + ": " + ec.message());
   }
   const std::string tmp = (dir / "movie.mp4").string(), log = (dir / "ffmpeg.log").string();
+  // ffmpeg reads its input as a pattern: a '%' of the folder's path is written "%%".
+  std::string pattern;
+  for (char ch : dir.string()) pattern += ch == '%' ? std::string("%%") : std::string(1, ch);
+  pattern += "/seq_%06d.png";
   const std::vector<std::string> argv = {"ffmpeg", "-hide_banner", "-nostdin", "-loglevel", "error", "-y", "-framerate",
-                                         std::to_string(fps > 0 ? fps : 25), "-i", (dir / "seq_%06d.png").string(),
+                                         std::to_string(fps > 0 ? fps : 25), "-i", pattern,
                                          // libx264 with yuv420p needs even sizes: pad odd ones by a pixel.
                                          "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-c:v", "libx264", "-pix_fmt",
                                          "yuv420p", "-preset", "medium", "-crf", "20", "-movflags", "+faststart", tmp};

@@ -10,6 +10,7 @@
 #include "io/json_file.h"
 #include "measures/barrier.h"
 #include "io/run_file.h"
+#include "io/run_folder.h"
 #include "io/xdmf.h"
 #include "base/json_number.h"
 #include "components/registry.h"
@@ -47,10 +48,9 @@ void prepare_run_folder(const std::string& dir, bool force) {
     if (!fs::is_directory(dir, ec)) throw std::runtime_error(dir + ": exists and is not a folder");
     if (!fs::is_empty(dir, ec)) {
       if (!force) throw std::runtime_error(dir + ": folder exists and is not empty; use --force to overwrite it");
-      // Only what a run writes is removed: a user's other files stay.
-      for (const char* f : {"run.h5", "run.xdmf", "summary.json", "dossier.html", "dossier.pdf", "movie.mp4"})
-        fs::remove(fs::path(dir) / f, ec);
-      fs::remove_all(fs::path(dir) / "frames", ec);
+      // Only what a run writes is removed: a user's other files stay (io/run_folder.h).
+      for (const char* f : kRunFiles) fs::remove(fs::path(dir) / f, ec);
+      for (const char* sub : kImageFolders) remove_frame_images((fs::path(dir) / sub).string());
     }
   }
   fs::create_directories(dir, ec);

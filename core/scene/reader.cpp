@@ -515,8 +515,8 @@ std::string toml_quote(std::string_view s) {
 
 // ---------------------------------------------------------------- SceneError, Range
 
-SceneError::SceneError(std::vector<std::string> msgs)
-    : std::runtime_error(join_lines(msgs)), messages(std::move(msgs)) {}
+SceneError::SceneError(std::vector<std::string> msgs, bool unreadable_file)
+    : std::runtime_error(join_lines(msgs)), messages(std::move(msgs)), unreadable(unreadable_file) {}
 
 std::string Range::describe() const {
   const bool has_lo = lo != -kInf, has_hi = hi != kInf;
@@ -931,12 +931,12 @@ SceneDoc SceneDoc::parse(const std::string& text, const std::string& file) {
 
 SceneDoc SceneDoc::load(const std::string& path) {
   const auto fail = [&](const std::string& reason) {
-    throw SceneError({path + ": cannot read scene file (" + reason + ")"});
+    throw SceneError({path + ": cannot read scene file (" + reason + ")"}, true);
   };
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) fail("it is a directory");
   const auto size = std::filesystem::file_size(path, ec);
-  if (!ec && size > kMaxSceneBytes) throw SceneError({too_large(path, std::to_string(size) + " bytes")});
+  if (!ec && size > kMaxSceneBytes) throw SceneError({too_large(path, std::to_string(size) + " bytes")}, true);
 
   std::FILE* f = std::fopen(path.c_str(), "rb");
   if (!f) fail(std::strerror(errno));

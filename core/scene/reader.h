@@ -22,8 +22,9 @@ std::string quoted(std::string_view s);
 
 // Thrown when a scene is invalid; what() holds every message, one per line.
 struct SceneError : std::runtime_error {
-  explicit SceneError(std::vector<std::string> msgs);
+  explicit SceneError(std::vector<std::string> msgs, bool unreadable_file = false);
   std::vector<std::string> messages;
+  bool unreadable = false;  // the scene file itself could not be read (a file error, not a bad scene)
 };
 
 // Allowed interval of a number. Non-finite values are always rejected unless allow_inf.

@@ -3,9 +3,14 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <string>
 
+#include "io/run_folder.h"
 #include "model/builder.h"
 #include "scene/reader.h"
 #include "scene_snippets.h"
@@ -18,6 +23,29 @@ Model build(const std::string& text) { return build_model(SceneDoc::parse(text, 
 // A sphere launched past a short cable (nothing in its way) along -y, then a hold: the
 // hold (undamped: the ledger then closes to round-off) takes the block out once it is
 // beyond every node, books its energy as external, reports it as passed through, and says so.
+// --force clears what netfall wrote (its files, its frame images) and nothing else.
+TEST(Runner, ForceRemovesOnlyWhatNetfallWrote) {
+  namespace fs = std::filesystem;
+  const fs::path d = fs::temp_directory_path() / ("nf_force_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  for (const char* sub : {"frames", "key_frames", "notes"}) fs::create_directories(d / sub);
+  for (const char* f : {"run.h5", "summary.json", "dossier.pdf", "my_scene.toml"}) std::ofstream(d / f) << "x";
+  for (const char* f : {"frames/frame_00000.png", "frames/frame_12345.png", "frames/my_photo.png",
+                        "key_frames/frame_00007.png", "notes/frame_00001.png", "frames/frame_1.png"})
+    std::ofstream(d / f) << "x";
+  EXPECT_THROW(nf::prepare_run_folder(d.string(), false), std::runtime_error);  // not empty, no --force
+  nf::prepare_run_folder(d.string(), true);
+  for (const char* gone :
+       {"run.h5", "summary.json", "dossier.pdf", "frames/frame_00000.png", "frames/frame_12345.png", "key_frames"})
+    EXPECT_FALSE(fs::exists(d / gone)) << gone;
+  for (const char* kept : {"my_scene.toml", "frames/my_photo.png", "notes/frame_00001.png", "frames/frame_1.png"})
+    EXPECT_TRUE(fs::exists(d / kept)) << kept;
+  EXPECT_TRUE(nf::is_frame_image("frame_00042.png"));
+  EXPECT_FALSE(nf::is_frame_image("frame_42.png"));
+  EXPECT_FALSE(nf::is_frame_image("frame_0004a.png"));
+  fs::remove_all(d);
+}
+
 TEST(Runner, BlockThroughTheNetIsTakenOutOfTheHold) {
   const Model m = build(R"(
 [solver]

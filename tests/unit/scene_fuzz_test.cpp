@@ -1845,14 +1845,12 @@ TEST(SceneCli, InvalidSceneLeavesNoRunFolder) {
       EXPECT_FALSE(fs::exists(tmp.path + "/deep")) << "parent folders were created";
     }
   }
-  // A valid scene made invalid by --set, and a scene file that does not exist.
+  // A valid scene made invalid by --set (a missing scene file is a file error: EveryDocumentedExitCode).
   const std::string good = tmp.path + "/good.toml";
   write_file(good, kQuick);
-  for (const std::string& args :
-       {"run " + sh_quote(good) + " --quiet --set solver.dt=-1",
-        "run " + sh_quote(good) + " --quiet --set phase.3.duration=1",
-        "run " + sh_quote(good) + " --quiet --set point.0.mass=\\\"heavy\\\"",
-        "run " + sh_quote(tmp.path + "/missing.toml") + " --quiet", "run " + sh_quote(tmp.path) + " --quiet"}) {
+  for (const std::string& args : {"run " + sh_quote(good) + " --quiet --set solver.dt=-1",
+                                  "run " + sh_quote(good) + " --quiet --set phase.3.duration=1",
+                                  "run " + sh_quote(good) + " --quiet --set point.0.mass=\\\"heavy\\\""}) {
     SCOPED_TRACE(args);
     const std::string out = tmp.path + "/run_set";
     const CmdResult r = netfall(tmp.path, args + " --out " + sh_quote(out));
@@ -1860,6 +1858,48 @@ TEST(SceneCli, InvalidSceneLeavesNoRunFolder) {
     EXPECT_FALSE(r.err.empty());
     EXPECT_FALSE(fs::exists(out));
   }
+}
+
+// Every exit code the README documents, each from a command that should give it.
+TEST(SceneCli, EveryDocumentedExitCode) {
+  TempDir tmp;
+  const std::string good = tmp.path + "/good.toml", bad = tmp.path + "/bad.toml", unstable = tmp.path + "/unst.toml";
+  write_file(good, kQuick);
+  write_file(bad, edit(kQuick, "mass = 1.0", "mass = -1.0"));
+  // A light mass on a stiff cable at 2.5 times the critical step: the energy grows.
+  write_file(unstable,
+             "[solver]\ndt = 1e-3\nallow_dt_above_critical = true\n[[point]]\nname = \"a\"\n"
+             "position = [0.0, 0.0, 0.0]\n[[point]]\nname = \"b\"\nposition = [1.0, 0.0, 0.0]\nmass = 0.01\n"
+             "[[anchor]]\npoint = \"a\"\n[[cable]]\nname = \"c\"\npoints = [\"a\", \"b\"]\ndiameter = 0.02\n"
+             "[[phase]]\nname = \"p\"\nduration = 0.5\n");
+  fs::create_directories(tmp.path + "/empty_dir");
+  const struct {
+    std::string args;
+    int rc;
+    const char* what;
+  } cases[] = {
+      {"check " + sh_quote(good), 0, "a valid scene"},
+      {"--help", 0, "help"},
+      {"check " + sh_quote(bad), 1, "an invalid scene"},
+      {"run " + sh_quote(bad) + " --quiet --out " + sh_quote(tmp.path + "/r1"), 1, "a run of an invalid scene"},
+      {"", 2, "no command"},
+      {"run " + sh_quote(good) + " --bogus", 2, "an unknown flag"},
+      {"run", 2, "a missing argument"},
+      {"render " + sh_quote(tmp.path) + " --view sideways", 2, "a bad --view"},
+      {"run " + sh_quote(unstable) + " --quiet --out " + sh_quote(tmp.path + "/r2"), 3, "an unstable run"},
+      {"run " + sh_quote(tmp.path + "/missing.toml") + " --quiet --out " + sh_quote(tmp.path + "/r3"), 4,
+       "a missing scene file"},
+      {"check " + sh_quote(tmp.path), 4, "a folder given as the scene"},
+      {"report " + sh_quote(tmp.path + "/empty_dir"), 4, "a folder without a run"},
+  };
+  for (const auto& c : cases) {
+    const CmdResult r = netfall(tmp.path, c.args);
+    EXPECT_EQ(r.rc, c.rc) << c.what << ": netfall " << c.args << "\n" << r.err;
+    if (c.rc != 0) {
+      EXPECT_FALSE(r.err.empty()) << c.what << ": no message";
+    }
+  }
+  EXPECT_FALSE(fs::exists(tmp.path + "/r3"));
 }
 
 TEST(SceneCli, RefusesNonEmptyFolderWithoutForce) {

@@ -243,6 +243,20 @@ TEST_F(VizRender, EveryNthFrameAndMovie) {
   EXPECT_GT(fs::file_size(movie), 1000u);
 }
 
+// A folder whose path holds '%' (which ffmpeg reads as a pattern) still gets its movie.
+TEST_F(VizRender, MovieInAFolderWithAPercentSign) {
+  TempDir d("pct%d%%");
+  fs::copy_file(fs::path(dir()) / "run.h5", d.path / "run.h5");
+  nf::viz::RenderOptions o;
+  o.width = 96;
+  o.height = 54;
+  o.every = 20;
+  o.movie = true;
+  nf::viz::render_run(d.path.string(), o);
+  ASSERT_TRUE(fs::exists(d.path / "movie.mp4"));
+  EXPECT_GT(fs::file_size(d.path / "movie.mp4"), 500u);
+}
+
 TEST_F(VizRender, BadOptionsAreRefusedBeforeAnyOutput) {
   nf::viz::RenderOptions o;
   o.out_subdir = "refused";
@@ -318,23 +332,29 @@ TEST(VizRenderErrors, CorruptRunFileSaysSoAndWritesNothing) {
 TEST(VizOutput, StagedFolderIsAllOrNothing) {
   TempDir d("staged");
   fs::create_directories(d.path / "frames");
-  std::ofstream(d.path / "frames" / "old.png") << "old";
+  std::ofstream(d.path / "frames" / "frame_00000.png") << "old";
+  std::ofstream(d.path / "frames" / "my_photo.png") << "mine";  // a user's file
   {
     nf::viz::StagedFolder s(d.path.string(), "frames");
-    std::ofstream(fs::path(s.staging()) / "new.png") << "new";
+    std::ofstream(fs::path(s.staging()) / "frame_00010.png") << "new";
     // Dropped without commit: as if rendering failed half-way.
   }
-  EXPECT_TRUE(fs::exists(d.path / "frames" / "old.png"));
+  EXPECT_TRUE(fs::exists(d.path / "frames" / "frame_00000.png"));
   int entries = 0;
   for ([[maybe_unused]] const auto& e : fs::directory_iterator(d.path)) ++entries;
   EXPECT_EQ(entries, 1);
   {
     nf::viz::StagedFolder s(d.path.string(), "frames");
-    std::ofstream(fs::path(s.staging()) / "new.png") << "new";
+    std::ofstream(fs::path(s.staging()) / "frame_00010.png") << "new";
     s.commit();
   }
-  EXPECT_TRUE(fs::exists(d.path / "frames" / "new.png"));
-  EXPECT_FALSE(fs::exists(d.path / "frames" / "old.png"));
+  // netfall's old frames are replaced; the user's file is kept.
+  EXPECT_TRUE(fs::exists(d.path / "frames" / "frame_00010.png"));
+  EXPECT_FALSE(fs::exists(d.path / "frames" / "frame_00000.png"));
+  std::ifstream mine(d.path / "frames" / "my_photo.png");
+  std::string text;
+  mine >> text;
+  EXPECT_EQ(text, "mine");
 }
 
 TEST(VizCamera, BarrierAxesFollowTheNet) {
