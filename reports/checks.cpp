@@ -150,6 +150,19 @@ void test_conditions(const Dossier& d, std::vector<Check>& out) {
   }
 }
 
+// A hold relaxed by kinetic damping brings the block to rest by construction: say how much
+// energy the relaxation took out and that the rebound was not simulated.
+std::string hold_relaxation_note(const Dossier& d, const Launch& L) {
+  if (L.hold <= L.impact || L.hold >= static_cast<int>(d.phases.size()) || !d.phases[L.hold].step_ratio) return "";
+  double removed = 0;  // [J]
+  for (const EnergyShare& s : L.energy_split)
+    if (s.group == "rebound") removed += s.J;
+  std::string n =
+      "; " + L.hold_name + " is a dynamic relaxation (kinetic damping), which removed " + fmt::kJ(removed, 1);
+  if (L.energy_in_J > 0) n += " (" + fmt::pct(removed / L.energy_in_J) + " of the energy brought in)";
+  return n + ": the block's rebound was not simulated, and its rest is the relaxation's, not a physical decay";
+}
+
 }  // namespace
 
 BlockFate block_fate(const Launch& L, const Etag27& e) {
@@ -244,6 +257,7 @@ void evaluate_checks(Dossier& d) {
           c.value = fmt::mps(*L.boulder_speed_end) + " at the end of " + L.hold_name;
           c.margin = fmt::signed_fixed(e.stopped_speed - *L.boulder_speed_end, 2) + " m/s";
           c.status = L.fate == BlockFate::kHeld ? Status::kPass : Status::kFail;
+          c.note += hold_relaxation_note(d, L);
           break;
       }
       out.push_back(c);
