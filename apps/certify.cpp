@@ -3,12 +3,15 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 
 #include "io/json_file.h"
 #include "io/run_file.h"
+#include "io/run_folder.h"
 #include "model/builder.h"
 #include "procedures/runner.h"
 #include "progress.h"
+#include "signals.h"
 #include "reports/report.h"
 #include "scene/reader.h"
 #include "viz/render.h"
@@ -17,8 +20,20 @@ namespace nf::app {
 
 namespace fs = std::filesystem;
 
+namespace {
+
+// The folder's lock when the folder exists (a missing one is render's and report's to say).
+std::optional<FolderLock> lock_existing(const std::string& dir, const char* command) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return std::nullopt;
+  return std::optional<FolderLock>(std::in_place, dir, command);
+}
+
+}  // namespace
+
 int cmd_render(const std::string& dir, const std::string& view, int every, const std::string& size, bool movie) {
   try {
+    const auto lock = lock_existing(dir, "render");
     viz::RenderOptions o;
     o.view = view;
     o.every = every;
@@ -36,6 +51,7 @@ int cmd_render(const std::string& dir, const std::string& view, int every, const
 
 int cmd_report(const std::string& dir, const std::string& test, const std::string& sensitivity) {
   try {
+    const auto lock = lock_existing(dir, "report");
     ReportOptions o;
     o.test = test;
     o.sensitivity = sensitivity;
@@ -133,16 +149,27 @@ int cmd_certify(const std::string& scene, const std::string& test, double energy
   }
   if (out.empty()) out = (fs::path("runs") / (fs::path(scene).stem().string() + "_" + test)).string();
   RunResult r;
+  StopOnSignals stop;
+  std::optional<FolderLock> lock;  // for the run, the key frames and the dossiers
   try {
+    lock.emplace(lock_run_folder(out, "certify"));
     prepare_run_folder(out, force);
     TerminalProgress progress(quiet, m);
     RunOptions opt;
     opt.out_dir = out;
     opt.progress = &progress;
+    opt.stop_signal = stop.flag();
     r = run(m, opt);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "netfall certify: %s\n", e.what());
     return 4;
+  }
+  if (stop.signal() != 0) {
+    std::fprintf(stderr,
+                 "netfall certify: %s; the frames so far and summary.json (status \"stopped\") are in %s/ "
+                 "(netfall report %s writes a dossier marked incomplete)\n",
+                 r.message.c_str(), out.c_str(), out.c_str());
+    return stop.exit_code();
   }
   if (r.unstable) std::fprintf(stderr, "netfall certify: %s (the dossier reports it)\n", r.message.c_str());
   bool failed = false;

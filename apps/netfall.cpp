@@ -9,7 +9,9 @@
 #include "model/builder.h"
 #include "netfall/version.h"
 #include "procedures/runner.h"
+#include "io/run_folder.h"
 #include "progress.h"
+#include "signals.h"
 #include "scene/reader.h"
 #include "model/stable_dt.h"
 
@@ -51,17 +53,25 @@ int cmd_run(const std::string& scene, std::string out, const std::vector<std::st
   }
   if (out.empty()) out = (std::filesystem::path("runs") / std::filesystem::path(scene).stem()).string();
   nf::RunResult r;
+  nf::app::StopOnSignals stop;
   try {
+    const nf::FolderLock lock = nf::lock_run_folder(out, "run");
     nf::prepare_run_folder(out, force);
     nf::app::TerminalProgress progress(quiet, m);
     nf::RunOptions opt;
     opt.out_dir = out;
     opt.profile = profile;
     opt.progress = &progress;
+    opt.stop_signal = stop.flag();
     r = nf::run(m, opt);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "netfall run: %s\n", e.what());
     return kExitFiles;
+  }
+  if (stop.signal() != 0) {
+    std::fprintf(stderr, "netfall run: %s; the frames so far and summary.json (status \"stopped\") are in %s/\n",
+                 r.message.c_str(), out.c_str());
+    return stop.exit_code();
   }
   const auto& j = r.summary;
   if (profile && j.contains("profile")) {

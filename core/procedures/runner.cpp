@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <memory>
 
@@ -46,7 +47,9 @@ void prepare_run_folder(const std::string& dir, bool force) {
   std::error_code ec;
   if (fs::exists(dir, ec)) {
     if (!fs::is_directory(dir, ec)) throw std::runtime_error(dir + ": exists and is not a folder");
-    if (!fs::is_empty(dir, ec)) {
+    bool empty = true;  // but for the lock file a command on the folder holds (io/run_folder.h)
+    for (const auto& e : fs::directory_iterator(dir, ec)) empty = empty && e.path().filename() == kLockFile;
+    if (!empty) {
       if (!force) throw std::runtime_error(dir + ": folder exists and is not empty; use --force to overwrite it");
       // Only what a run writes is removed: a user's other files stay (io/run_folder.h).
       for (const char* f : kRunFiles) fs::remove(fs::path(dir) / f, ec);
@@ -334,6 +337,15 @@ int64_t phase_steps(RunContext& c, const Phase& p, PhaseRecord& rec, const std::
     if (c.opt.max_steps >= 0 && c.total_steps >= c.opt.max_steps) {
       c.stop = true;
       c.r.message = "stopped after max_steps = " + std::to_string(c.opt.max_steps);
+      return i + 1;
+    }
+    if (c.opt.stop_signal && c.opt.stop_signal->load(std::memory_order_relaxed) != 0) {
+      c.stop = true;
+      const int sig = c.opt.stop_signal->load();
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "stopped by signal %d (%s) at t = %.6g s in phase '%s'", sig, strsignal(sig), s.t,
+                    p.name.c_str());
+      c.r.message = buf;
       return i + 1;
     }
     if (rec.relax && s.t >= t_end - 0.5 * s.dt) return i + 1;

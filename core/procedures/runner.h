@@ -3,6 +3,7 @@
 // energy ledger with its instability watch, and the per-phase measures of summary.json.
 // Callable in-process (no output folder) so a campaign can run many scenes cheaply.
 #include <nlohmann/json.hpp>
+#include <atomic>
 #include <string>
 
 #include "model/state.h"
@@ -23,6 +24,9 @@ struct RunOptions {
   bool profile = false;  // time each stage
   ProgressSink* progress = nullptr;
   int64_t max_steps = -1;  // stop after this many steps (tests, fuzzing); -1: none
+  // Set non-zero (a signal number) by the caller to end the run at the next step: the
+  // run then writes its frames and summary.json with status "stopped". Null: never.
+  const std::atomic<int>* stop_signal = nullptr;
 };
 
 struct RunResult {

@@ -8,6 +8,7 @@
 // scenes pin the message of each named error class and the bugs found; the command line
 // is checked for leaving no half-written run folder behind.
 #include <dlfcn.h>
+#include <fcntl.h>
 #include <execinfo.h>
 #include <gtest/gtest.h>
 #include <poll.h>
@@ -1900,6 +1901,83 @@ TEST(SceneCli, EveryDocumentedExitCode) {
     }
   }
   EXPECT_FALSE(fs::exists(tmp.path + "/r3"));
+}
+
+// A long run started in the background (fork + exec, its output to files in dir); its pid.
+pid_t start_netfall(const std::string& dir, const std::vector<std::string>& args) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const int out = ::open((dir + "/bg_stderr.txt").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    ::dup2(out, STDERR_FILENO);
+    ::dup2(out, STDOUT_FILENO);
+    std::vector<char*> argv{const_cast<char*>(NETFALL_BIN)};
+    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    ::execv(NETFALL_BIN, argv.data());
+    ::_exit(127);
+  }
+  return pid;
+}
+
+// Waits (at most 60 s) until file exists and holds text.
+bool wait_for(const std::string& file, const std::string& text) {
+  for (int k = 0; k < 600; ++k) {
+    if (read_file(file).find(text) != std::string::npos) return true;
+    ::usleep(100000);
+  }
+  return false;
+}
+
+// A grid that takes minutes to run: long enough to be stopped or locked against.
+const std::string kLong = R"([solver]
+dt = 1e-5
+[[cable_grid]]
+name = "g"
+origin = [0.0, 0.0, 0.0]
+edge_u = [4.0, 0.0, 0.0]
+edge_v = [0.0, 4.0, 0.0]
+cells_u = 60
+cells_v = 60
+diameter = 0.004
+[[phase]]
+name = "long"
+duration = 100.0
+)";
+
+// SIGINT and SIGTERM end the run at the next step: exit 130 / 143, run.h5 readable and
+// summary.json written with status "stopped" and the time reached; the folder is locked
+// against a second command meanwhile, naming the holder's pid.
+TEST(SceneCli, SignalsStopTheRunCleanlyAndTheFolderIsLocked) {
+  TempDir tmp;
+  const std::string scene = tmp.path + "/long.toml";
+  write_file(scene, kLong);
+  for (const int sig : {SIGINT, SIGTERM}) {
+    SCOPED_TRACE(strsignal(sig));
+    const std::string out = tmp.path + "/run_" + std::to_string(sig);
+    const pid_t pid = start_netfall(tmp.path, {"run", scene, "--quiet", "--out", out});
+    ASSERT_TRUE(wait_for(out + "/.netfall.lock", "pid " + std::to_string(pid)))
+        << read_file(tmp.path + "/bg_stderr.txt");
+    ASSERT_TRUE(wait_for(out + "/run.h5", "HDF"));
+    // A second command on the same folder is refused, naming the first.
+    const CmdResult second = netfall(tmp.path, "run " + sh_quote(scene) + " --quiet --force --out " + sh_quote(out));
+    EXPECT_EQ(second.rc, 4) << second.err;
+    EXPECT_NE(second.err.find("in use by pid " + std::to_string(pid)), std::string::npos) << second.err;
+    const CmdResult rep = netfall(tmp.path, "report " + sh_quote(out));
+    EXPECT_EQ(rep.rc, 4) << rep.err;
+    ::usleep(300000);
+    ASSERT_EQ(::kill(pid, sig), 0);
+    int st = 0;
+    ASSERT_EQ(::waitpid(pid, &st, 0), pid);
+    ASSERT_TRUE(WIFEXITED(st)) << "killed by signal " << (WIFSIGNALED(st) ? WTERMSIG(st) : 0);
+    EXPECT_EQ(WEXITSTATUS(st), 128 + sig) << read_file(tmp.path + "/bg_stderr.txt");
+    const std::string summary = read_file(out + "/summary.json");
+    EXPECT_NE(summary.find("\"status\": \"stopped\""), std::string::npos) << summary.substr(0, 400);
+    EXPECT_NE(summary.find("stopped by signal " + std::to_string(sig)), std::string::npos);
+    EXPECT_TRUE(fs::exists(out + "/run.xdmf"));
+    // The folder is free again, and its run still opens.
+    const CmdResult check = netfall(tmp.path, "check " + sh_quote(scene));
+    EXPECT_EQ(check.rc, 0) << check.err;
+  }
 }
 
 TEST(SceneCli, RefusesNonEmptyFolderWithoutForce) {
