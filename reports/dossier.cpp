@@ -221,6 +221,12 @@ Dossier build_dossier(const std::string& run_dir, const ReportOptions& o) {
     std::strftime(buf, sizeof buf, "%Y-%m-%d %H:%M UTC", &tm);
     d.generated_at = buf;
   }
+  // One run's pair: run.h5 and summary.json carry the same run id and scene hash (files
+  // written before they did carry none and are taken as they are).
+  for (const char* key : {"run_id", "scene_hash"})
+    if (r.has_attr(key) && s.contains(key) && !r.attr(key).empty() && r.attr(key) != jstr(s, key))
+      throw std::runtime_error(run_dir + ": summary.json and run.h5 come from different runs (" + key + " " +
+                               jstr(s, key) + " against " + r.attr(key) + "); run the scene again into this folder");
   d.scene_path = r.has_attr("scene_path") ? r.attr("scene_path") : jstr(s, "scene");
   d.program_version = r.has_attr("program_version") ? r.attr("program_version") : jstr(s, "program_version");
   d.source_revision = r.has_attr("source_revision") ? r.attr("source_revision") : jstr(s, "source_revision");

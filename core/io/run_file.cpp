@@ -9,6 +9,12 @@
 // - Every HDF5 failure becomes std::runtime_error naming the file and the object, with
 //   the innermost message of HDF5's error stack (automatic printing is switched off).
 #include "io/run_file.h"
+
+#include <unistd.h>
+
+#include <chrono>
+
+#include <random>
 #include "io/run_schema.h"
 
 #include <hdf5.h>
@@ -334,7 +340,26 @@ struct RunWriter::Impl {
   }
 };
 
-RunWriter::RunWriter(const std::string& path, const Model& m, const std::string& version, const std::string& revision)
+std::string scene_hash_of(const std::string& text) {
+  uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : text) h = (h ^ c) * 1099511628211ull;
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+std::string new_run_id() {
+  std::random_device rd;
+  const uint64_t t = static_cast<uint64_t>(std::chrono::steady_clock::now().time_since_epoch().count());
+  const uint64_t id = ((static_cast<uint64_t>(rd()) << 32) ^ rd()) ^ (t * 0x9e3779b97f4a7c15ull) ^
+                      static_cast<uint64_t>(::getpid());
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(id));
+  return buf;
+}
+
+RunWriter::RunWriter(const std::string& path, const Model& m, const std::string& version, const std::string& revision,
+                     const std::string& run_id)
     : p_(std::make_unique<Impl>()) {
   silence_hdf5();
   Impl& w = *p_;
@@ -359,6 +384,8 @@ RunWriter::RunWriter(const std::string& path, const Model& m, const std::string&
   write_attr_string(root, f, "scene_path", m.scene_path);
   write_attr_string(root, f, "program_version", version);
   write_attr_string(root, f, "source_revision", revision);
+  write_attr_string(root, f, "run_id", run_id);
+  write_attr_string(root, f, "scene_hash", scene_hash_of(m.scene_text));
   write_attr_double(root, f, "dt", m.dt);
   write_attr_double(root, f, "frame_rate", m.output.frame_rate);
   write_attr_double(root, f, "force_rate", m.output.force_rate);

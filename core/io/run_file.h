@@ -21,12 +21,21 @@
 
 namespace nf {
 
+// FNV-1a hash of the scene text as run, 16 hex digits: what summary.json and run.h5 both
+// carry as "scene_hash".
+std::string scene_hash_of(const std::string& scene_text);
+// A new run's id: 16 hex digits, different for every run (time, pid, random device).
+std::string new_run_id();
+
 class RunWriter {
  public:
   // Creates (truncates) path, writes provenance and topology, creates the extendible
   // datasets and starts SWMR writing. Throws std::runtime_error naming file and dataset.
   // m must outlive the writer (the frames ask its kinds for the segments' forces).
-  RunWriter(const std::string& path, const Model& m, const std::string& version, const std::string& revision);
+  // run_id (root attribute, with the scene's hash scene_hash_of) ties the file to its
+  // summary.json: the reports refuse a pair from two runs.
+  RunWriter(const std::string& path, const Model& m, const std::string& version, const std::string& revision,
+            const std::string& run_id = "");
   ~RunWriter();
   RunWriter(const RunWriter&) = delete;
   RunWriter& operator=(const RunWriter&) = delete;

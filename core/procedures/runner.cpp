@@ -125,6 +125,7 @@ struct RunContext {
   const RunOptions& opt;
   RunWriter* out = nullptr;
   Sampling clock;
+  std::string run_id;  // new_run_id(), in run.h5 and summary.json
   SensorSampler sensors;
   ElementPeaks peaks;
   EnergyWatch watch;
@@ -421,6 +422,8 @@ void run_json(RunContext& c, nlohmann::json& j) {
   const double wall = std::chrono::duration<double>(Clock::now() - c.wall0).count();
   j["program_version"] = kVersion;
   j["source_revision"] = kRevision;
+  j["run_id"] = c.run_id;  // also run.h5's: the reports refuse a pair from two runs
+  j["scene_hash"] = scene_hash_of(m.scene_text);
   j["scene"] = m.scene_path;
   j["status"] = c.r.unstable ? "unstable" : (c.r.completed ? "completed" : "stopped");
   if (!c.r.message.empty()) j["message"] = c.r.message;
@@ -485,7 +488,9 @@ RunResult run(const Model& m, const RunOptions& opt) {
   c.watch.start(s);
   std::unique_ptr<RunWriter> out;
   const fs::path dir(opt.out_dir);
-  if (!opt.out_dir.empty()) out = std::make_unique<RunWriter>((dir / "run.h5").string(), m, kVersion, kRevision);
+  c.run_id = new_run_id();
+  if (!opt.out_dir.empty())
+    out = std::make_unique<RunWriter>((dir / "run.h5").string(), m, kVersion, kRevision, c.run_id);
   c.out = out.get();
   c.clock.restart();
   c.dir = measures::impact_direction(m);

@@ -852,6 +852,24 @@ TEST(Reports, CorruptSummaryFailsClearlyAndWritesNothing) {
   expect_failure(g, {"summary.json", "not a netfall run summary"});
 }
 
+// summary.json of one run and run.h5 of another are refused (run id and scene hash), and
+// nothing is written.
+TEST(Reports, FilesFromTwoRunsAreRefused) {
+  Folder f(runs().mini, true, false);
+  fs::copy_file(runs().net / "summary.json", f.path() / "summary.json");
+  try {
+    nf::write_reports(f.path().string(), {});
+    ADD_FAILURE() << "a mixed pair was accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("come from different runs"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(f.files(), (std::vector<std::string>{"run.h5", "summary.json"}));
+  // Both carry the run's id.
+  const nf::RunReader r((runs().mini / "run.h5").string());
+  EXPECT_EQ(r.attr("run_id").size(), 16u);
+  EXPECT_NE(slurp(runs().mini / "summary.json").find("\"run_id\": \"" + r.attr("run_id") + "\""), std::string::npos);
+}
+
 TEST(Reports, RewritesInPlace) {
   Folder f(runs().net);
   spit(f.path() / "dossier.html", "old");
