@@ -147,6 +147,10 @@ int cmd_certify(const std::string& scene, const std::string& test, double energy
     std::fprintf(stderr, "%s\n", e.what());
     return e.unreadable ? 4 : 1;
   }
+  if (const std::string e = run_size_error(m); !e.empty()) {
+    std::fprintf(stderr, "%s\n", e.c_str());
+    return 1;
+  }
   if (out.empty()) out = (fs::path("runs") / (fs::path(scene).stem().string() + "_" + test)).string();
   RunResult r;
   StopOnSignals stop;

@@ -9,6 +9,7 @@
 #include "model/builder.h"
 #include "netfall/version.h"
 #include "procedures/runner.h"
+#include "io/run_file.h"
 #include "io/run_folder.h"
 #include "progress.h"
 #include "signals.h"
@@ -23,6 +24,10 @@ constexpr int kExitScene = 1, kExitUnstable = 3, kExitFiles = 4;
 int cmd_check(const std::string& scene, const std::vector<std::string>& sets) {
   try {
     const nf::Model m = nf::load_model(scene, sets);
+    if (const std::string e = nf::run_size_error(m); !e.empty()) {
+      std::fprintf(stderr, "%s\n", e.c_str());
+      return kExitScene;
+    }
     std::printf(
         "%s: ok: %d nodes, %d bars, %d cables, %d anchors, %d boulders, %d sensors, %zu phases; "
         "dt = %.4g s, critical dt = %.4g s\n",
@@ -50,6 +55,10 @@ int cmd_run(const std::string& scene, std::string out, const std::vector<std::st
   } catch (const nf::SceneError& e) {
     std::fprintf(stderr, "%s\n", e.what());
     return e.unreadable ? kExitFiles : kExitScene;
+  }
+  if (const std::string e = nf::run_size_error(m); !e.empty()) {
+    std::fprintf(stderr, "%s\n", e.c_str());
+    return kExitScene;
   }
   if (out.empty()) out = (std::filesystem::path("runs") / std::filesystem::path(scene).stem()).string();
   nf::RunResult r;

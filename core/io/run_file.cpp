@@ -348,6 +348,30 @@ std::string scene_hash_of(const std::string& text) {
   return buf;
 }
 
+double estimate_run_bytes(const Model& m) {
+  double t = 0;  // [s]
+  for (const Phase& p : m.phases) t += p.duration;
+  const double frames = std::floor(t * m.output.frame_rate) + 2, samples = std::floor(t * m.output.force_rate) + 2;
+  const double frame = 12.0 + 24.0 * m.nodes.size() + 4.0 * m.bars.size() + 4.0 * m.contact_set.segments() +
+                       56.0 * m.bodies.size();  // [B] time + phase, f64 xyz, f32 forces, body x + q
+  return frames * frame + samples * 8.0 * (1 + m.sensors.size());
+}
+
+std::string run_size_error(const Model& m) {
+  const double bytes = estimate_run_bytes(m);
+  if (bytes <= m.output.max_bytes) return "";
+  double t = 0;  // [s]
+  for (const Phase& p : m.phases) t += p.duration;
+  char buf[512];
+  std::snprintf(buf, sizeof buf,
+                "%s: output.max_size_gb: the run would write about %.3g GB to run.h5 (%d nodes, %d segments, frames at "
+                "%.4g Hz over %.4g s of phases), above the limit of %.3g GB: lower output.frame_rate, shorten the "
+                "phases or raise output.max_size_gb",
+                m.output.where.c_str(), bytes / 1e9, m.nodes.size(), m.contact_set.segments(), m.output.frame_rate, t,
+                m.output.max_bytes / 1e9);
+  return buf;
+}
+
 std::string new_run_id() {
   std::random_device rd;
   const uint64_t t = static_cast<uint64_t>(std::chrono::steady_clock::now().time_since_epoch().count());

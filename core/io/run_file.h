@@ -24,6 +24,14 @@ namespace nf {
 // FNV-1a hash of the scene text as run, 16 hex digits: what summary.json and run.h5 both
 // carry as "scene_hash".
 std::string scene_hash_of(const std::string& scene_text);
+// [B] what run.h5 will hold at most: every phase run to its full duration, a frame at
+// output.frame_rate (positions, bar tensions, segment forces, bodies) and a sensor row at
+// output.force_rate. The guard of check and run against a run that fills the disk.
+double estimate_run_bytes(const Model& m);
+// "" when the estimate is within output.max_bytes, else the message (file:line:col: key:
+// the estimate, the limit and what to change).
+std::string run_size_error(const Model& m);
+
 // A new run's id: 16 hex digits, different for every run (time, pid, random device).
 std::string new_run_id();
 

@@ -203,6 +203,8 @@ struct MeasureSpec {
 struct Output {
   double frame_rate = 500;    // [Hz] node positions and element forces
   double force_rate = 10000;  // [Hz] named sensor series
+  double max_bytes = 20e9;    // [B] largest run.h5 the phases may write ([output] max_size_gb)
+  std::string where;          // cold: "file:line:col" of max_size_gb (or of [output]), for its message
 };
 
 // Selective mass scaling ([solver] mass_scaling_dt): what was added to reach the step.

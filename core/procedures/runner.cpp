@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <memory>
 
+#include <sys/statvfs.h>
+
 #include "io/json_file.h"
 #include "measures/barrier.h"
 #include "io/run_file.h"
@@ -489,6 +491,20 @@ RunResult run(const Model& m, const RunOptions& opt) {
   std::unique_ptr<RunWriter> out;
   const fs::path dir(opt.out_dir);
   c.run_id = new_run_id();
+  if (!opt.out_dir.empty()) {
+    // Refuse a run the disk cannot hold, before writing anything.
+    struct statvfs fs_info {};
+    const double need = estimate_run_bytes(m);
+    if (::statvfs(opt.out_dir.c_str(), &fs_info) == 0) {
+      const double room = static_cast<double>(fs_info.f_bavail) * static_cast<double>(fs_info.f_frsize);
+      if (need > room) {
+        char buf[256];
+        std::snprintf(buf, sizeof buf, "the run needs up to %.3g GB and the disk has %.3g GB free", need / 1e9,
+                      room / 1e9);
+        throw std::runtime_error(opt.out_dir + ": " + buf);
+      }
+    }
+  }
   if (!opt.out_dir.empty())
     out = std::make_unique<RunWriter>((dir / "run.h5").string(), m, kVersion, kRevision, c.run_id);
   c.out = out.get();

@@ -31,6 +31,8 @@ SolverOptions read_solver(Table& root, ModelBuilder& b) {
   Table out = root.table("output");
   b.m.output.frame_rate = out.number("frame_rate", 500, Range::open_closed(0, 1e7));    // [Hz]
   b.m.output.force_rate = out.number("force_rate", 10000, Range::open_closed(0, 1e7));  // [Hz]
+  b.m.output.max_bytes = 1e9 * out.number("max_size_gb", 20, Range::open_closed(0, 1e6));  // [GB] -> [B]
+  b.m.output.where = out.where("max_size_gb");
   out.finish();
   return o;
 }

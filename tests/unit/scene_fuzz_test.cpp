@@ -1980,6 +1980,27 @@ TEST(SceneCli, SignalsStopTheRunCleanlyAndTheFolderIsLocked) {
   }
 }
 
+// A scene whose run.h5 would fill a disk is refused by check and run, naming the estimate;
+// output.max_size_gb raises the limit.
+TEST(SceneCli, OutputSizeGuard) {
+  TempDir tmp;
+  const std::string scene = tmp.path + "/big.toml", out = tmp.path + "/run_big";
+  std::string big = edit(edit(kLong, "cells_u = 60", "cells_u = 200"), "cells_v = 60", "cells_v = 200");
+  big = edit(edit(big, "edge_u = [4.0, 0.0, 0.0]", "edge_u = [40.0, 0.0, 0.0]"), "edge_v = [0.0, 4.0, 0.0]",
+             "edge_v = [0.0, 40.0, 0.0]");  // 0.2 m cells: the step of 1e-5 s stays stable
+  write_file(scene, big);
+  for (const std::string& cmd :
+       {"check " + sh_quote(scene), "run " + sh_quote(scene) + " --quiet --out " + sh_quote(out)}) {
+    const CmdResult r = netfall(tmp.path, cmd);
+    EXPECT_EQ(r.rc, 1) << cmd << "\n" << r.err;
+    EXPECT_NE(r.err.find("output.max_size_gb: the run would write about"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("above the limit of 20 GB"), std::string::npos) << r.err;
+  }
+  EXPECT_FALSE(fs::exists(out));
+  const CmdResult ok = netfall(tmp.path, "check " + sh_quote(scene) + " --set output.max_size_gb=1000");
+  EXPECT_EQ(ok.rc, 0) << ok.err;
+}
+
 TEST(SceneCli, RefusesNonEmptyFolderWithoutForce) {
   TempDir tmp;
   const std::string scene = tmp.path + "/quick.toml";
