@@ -428,6 +428,13 @@ RunWriter::RunWriter(const std::string& path, const Model& m, const std::string&
       write_strings(root, f, h5::kTopologyNodeNames, names);
     }
     write_doubles(root, f, h5::kTopologyNodeMass, m.nodes.mass);
+    {
+      // Variable-length, so no name is cut: the /phases rows (fixed-size, as SWMR appends
+      // them) point here by their order.
+      std::vector<std::string> phase_names;
+      for (const Phase& ph : m.phases) phase_names.push_back(ph.name);
+      write_strings(root, f, h5::kTopologyPhaseNames, phase_names);
+    }
     std::vector<int> bn(2 * nb);
     for (hsize_t i = 0; i < nb; ++i) {
       bn[2 * i] = m.bars.n0[i];
@@ -629,8 +636,11 @@ void RunWriter::append_phase(const std::string& name, const std::string& type, d
   Impl& w = *p_;
   w.require_open();
   PhaseRow row{};
-  // Longer names are cut to fit the fixed-size field (NUL included).
-  std::strncpy(row.name, name.c_str(), kPhaseName - 1);
+  // Longer names are cut to fit the fixed-size field (NUL included), at a character
+  // boundary of the UTF-8; the full name is in /topology/phase_names.
+  size_t n = std::min(name.size(), kPhaseName - 1);
+  while (n > 0 && n < name.size() && (static_cast<unsigned char>(name[n]) & 0xC0) == 0x80) --n;
+  std::memcpy(row.name, name.data(), n);
   std::strncpy(row.type, type.c_str(), kPhaseType - 1);
   row.t_start = t_start;
   row.t_end = t_end;
@@ -1066,10 +1076,16 @@ std::vector<PhaseRecord> RunReader::phases() const {
   if (!r.phases.valid()) return {};
   Id mt = phase_type();
   auto rows = r.read_rows<PhaseRow>(r.phases, h5::kPhases, mt.get(), ~hsize_t(0));
+  // Full names (files written before they were stored keep the rows' cut ones).
+  const std::vector<std::string> full = path_exists(r.file.get(), h5::kTopologyPhaseNames)
+                                            ? r.read_strings(r.file.get(), h5::kTopologyPhaseNames)
+                                            : std::vector<std::string>{};
   std::vector<PhaseRecord> out;
-  for (const PhaseRow& row : rows)
-    out.push_back({std::string(row.name, strnlen(row.name, kPhaseName)),
+  for (const PhaseRow& row : rows) {
+    const size_t k = out.size();
+    out.push_back({k < full.size() ? full[k] : std::string(row.name, strnlen(row.name, kPhaseName)),
                    std::string(row.type, strnlen(row.type, kPhaseType)), row.t_start, row.t_end, row.steps});
+  }
   return out;
 }
 

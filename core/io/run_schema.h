@@ -53,6 +53,8 @@ inline constexpr const char* kSensorsTargets = "/sensors/targets";  // (n_sensor
 inline constexpr const char* kSensorsQuantities = "/sensors/quantities";  // (n_sensor) string: the quantity, in words
 inline constexpr const char* kSensorsTime = "/sensors/time";              // (n_s) f64 [s]: sample times
 inline constexpr const char* kSensorsValues = "/sensors/values";          // (n_s, n_sensor) f64 [N]: sampled values
+inline constexpr const char* kTopologyPhaseNames =
+    "/topology/phase_names";  // (n_phase) string: every phase's full name (UTF-8); row k of /phases is phase k
 inline constexpr const char* kPhases =
     "/phases";  // (n_phase) compound: {name char[64], type char[16], t_start f64 [s], t_end f64 [s], steps i64}
 

@@ -337,9 +337,50 @@ TEST_F(IoTest, PhaseTableRoundTrip) {
   EXPECT_EQ(p[1].type, "dynamic");
   EXPECT_EQ(p[1].t_start, 0.75);
   EXPECT_EQ(p[1].t_end, 1.5);
-  // Names longer than the 64-byte field are cut, not corrupted.
+  // Without the Model's phase names (this small model has none), a name longer than the
+  // 64-byte field is cut, not corrupted.
   EXPECT_EQ(p[2].name, long_name.substr(0, 63));
   EXPECT_EQ(p[2].steps, 1);
+}
+
+// Long UTF-8 phase names that differ only past 63 bytes come back whole and distinct
+// (/topology/phase_names), and the rows' own cut stops at a character boundary.
+TEST_F(IoTest, LongUtf8PhaseNamesKeptWhole) {
+  Model m = small_model();
+  std::string base = "d\xc3\xa9" "chargement apr\xc3\xa8" "s l'impact \xe2\x80\x94 ";
+  while (base.size() < 62) base += "\xc3\xa9";  // two-byte characters across byte 63
+  const std::string a = base + "\xc3\xa9" " premier", b = base + "\xc3\xa9" " second";
+  Phase p1, p2;
+  p1.name = a;
+  p2.name = b;
+  m.phases = {p1, p2};
+  const std::string path = file("run.h5");
+  {
+    RunWriter w(path, m, "v", "r");
+    w.append_phase(a, "dynamic", 0.0, 1.0, 10);
+    w.append_phase(b, "dynamic", 1.0, 2.0, 10);
+  }
+  const auto ph = RunReader(path).phases();
+  ASSERT_EQ(ph.size(), 2u);
+  EXPECT_EQ(ph[0].name, a);
+  EXPECT_EQ(ph[1].name, b);
+  // The fixed-size field of the rows (what other tools see) is valid UTF-8.
+  const std::vector<PhaseRecord> cut = [&] {
+    Model bare = small_model();
+    const std::string p2path = file("bare.h5");
+    {
+      RunWriter w(p2path, bare, "v", "r");
+      w.append_phase(a, "dynamic", 0.0, 1.0, 10);
+    }
+    return RunReader(p2path).phases();
+  }();
+  ASSERT_EQ(cut.size(), 1u);
+  const std::string& c = cut[0].name;
+  EXPECT_LE(c.size(), 63u);
+  EXPECT_EQ(a.rfind(c, 0), 0u);
+  ASSERT_FALSE(c.empty());
+  // The cut is at a character boundary: the next byte of the full name starts a character.
+  EXPECT_NE(static_cast<unsigned char>(a[c.size()]) & 0xC0, 0x80) << "cut inside a character";
 }
 
 // Expects f() to throw std::runtime_error whose message contains every piece.
