@@ -23,17 +23,17 @@ namespace fs = std::filesystem;
 namespace {
 
 // The folder's lock when the folder exists (a missing one is render's and report's to say).
-std::optional<FolderLock> lock_existing(const std::string& dir, const char* command) {
+std::optional<FolderLock> lock_existing(const std::string& dir) {
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) return std::nullopt;
-  return std::optional<FolderLock>(std::in_place, dir, command);
+  return std::optional<FolderLock>(std::in_place, dir);
 }
 
 }  // namespace
 
 int cmd_render(const std::string& dir, const std::string& view, int every, const std::string& size, bool movie) {
   try {
-    const auto lock = lock_existing(dir, "render");
+    const auto lock = lock_existing(dir);
     viz::RenderOptions o;
     o.view = view;
     o.every = every;
@@ -51,7 +51,7 @@ int cmd_render(const std::string& dir, const std::string& view, int every, const
 
 int cmd_report(const std::string& dir, const std::string& test, const std::string& sensitivity) {
   try {
-    const auto lock = lock_existing(dir, "report");
+    const auto lock = lock_existing(dir);
     ReportOptions o;
     o.test = test;
     o.sensitivity = sensitivity;
@@ -156,7 +156,7 @@ int cmd_certify(const std::string& scene, const std::string& test, double energy
   StopOnSignals stop;
   std::optional<FolderLock> lock;  // for the run, the key frames and the dossiers
   try {
-    lock.emplace(lock_run_folder(out, "certify"));
+    lock.emplace(lock_run_folder(out));
     prepare_run_folder(out, force);
     TerminalProgress progress(quiet, m);
     RunOptions opt;
@@ -197,7 +197,7 @@ int cmd_certify(const std::string& scene, const std::string& test, double energy
     viz::RenderOptions vo;
     vo.frames = keys;
     vo.out_subdir = "key_frames";  // its own folder: a later `netfall render` series never replaces them
-    vo.view = "side";  // along the barrier: the elongation and the pocket read at a glance
+    vo.view = "side";              // along the barrier: the elongation and the pocket read at a glance
     const viz::RenderResult vr = viz::render_run(out, vo);
     if (movie) {
       viz::RenderOptions mo;

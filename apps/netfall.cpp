@@ -64,7 +64,7 @@ int cmd_run(const std::string& scene, std::string out, const std::vector<std::st
   nf::RunResult r;
   nf::app::StopOnSignals stop;
   try {
-    const nf::FolderLock lock = nf::lock_run_folder(out, "run");
+    const nf::FolderLock lock = nf::lock_run_folder(out);
     nf::prepare_run_folder(out, force);
     nf::app::TerminalProgress progress(quiet, m);
     nf::RunOptions opt;

@@ -2,12 +2,18 @@
 
 #include <fcntl.h>
 #include <sys/file.h>
+#include <sys/stat.h>
+#include <sys/sysmacros.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <sstream>
 #include <stdexcept>
 
 namespace nf {
@@ -38,31 +44,58 @@ int remove_frame_images(const std::string& folder) {
   return kept;
 }
 
-FolderLock::FolderLock(const std::string& dir, const std::string& command) {
-  const std::string path = (fs::path(dir) / kLockFile).string();
-  fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (fd_ < 0) throw std::runtime_error(path + ": cannot create the lock file (" + std::strerror(errno) + ")");
-  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-    char buf[256] = {0};
-    const ssize_t n = ::pread(fd_, buf, sizeof buf - 1, 0);
-    ::close(fd_);
-    fd_ = -1;
-    std::string holder = n > 0 ? std::string(buf, static_cast<size_t>(n)) : "another netfall";
-    while (!holder.empty() && (holder.back() == '\n' || holder.back() == ' ')) holder.pop_back();
-    throw std::runtime_error(dir + ": in use by " + holder + " (lock " + path + "); wait for it or use another folder");
+namespace {
+
+// The pid holding a flock on the file (dev, ino), from /proc/locks; 0 when not found.
+long lock_holder(dev_t dev, ino_t ino) {
+  std::ifstream in("/proc/locks");
+  char want[64];
+  std::snprintf(want, sizeof want, "%02x:%02x:%lu", major(dev), minor(dev), static_cast<unsigned long>(ino));
+  std::string line;
+  while (std::getline(in, line)) {
+    std::istringstream ls(line);
+    std::string id, type, mode, rw, where;
+    long pid = 0;
+    if (ls >> id >> type >> mode >> rw >> pid >> where && type == "FLOCK" && where == want) return pid;
   }
-  const std::string me = "pid " + std::to_string(::getpid()) + " (netfall " + command + ")\n";
-  if (::ftruncate(fd_, 0) != 0 || ::pwrite(fd_, me.data(), me.size(), 0) != static_cast<ssize_t>(me.size())) {
-    // The lock holds without the note; only the refusal message of another command is vaguer.
-  }
+  return 0;
 }
 
-FolderLock lock_run_folder(const std::string& dir, const std::string& command) {
+std::string command_of(long pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/cmdline", std::ios::binary);
+  std::string c((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::replace(c.begin(), c.end(), '\0', ' ');
+  while (!c.empty() && c.back() == ' ') c.pop_back();
+  return c;
+}
+
+}  // namespace
+
+FolderLock::FolderLock(const std::string& dir) {
+  // The lock is on the folder itself: no file is added to it.
+  fd_ = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd_ < 0) throw std::runtime_error(dir + ": cannot open the folder (" + std::strerror(errno) + ")");
+  if (::flock(fd_, LOCK_EX | LOCK_NB) == 0) return;
+  struct stat st {};
+  const bool known = ::fstat(fd_, &st) == 0;
+  ::close(fd_);
+  fd_ = -1;
+  const long pid = known ? lock_holder(st.st_dev, st.st_ino) : 0;
+  std::string holder = "another netfall";
+  if (pid > 0) {
+    holder = "pid " + std::to_string(pid);
+    const std::string cmd = command_of(pid);
+    if (!cmd.empty()) holder += " (" + cmd + ")";
+  }
+  throw std::runtime_error(dir + ": in use by " + holder + "; wait for it or use another folder");
+}
+
+FolderLock lock_run_folder(const std::string& dir) {
   std::error_code ec;
   if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) throw std::runtime_error(dir + ": exists and is not a folder");
   fs::create_directories(dir, ec);
   if (ec) throw std::runtime_error(dir + ": cannot create folder (" + ec.message() + ")");
-  return FolderLock(dir, command);
+  return FolderLock(dir);
 }
 
 FolderLock::~FolderLock() {

@@ -18,14 +18,14 @@ bool is_frame_image(const std::string& file_name);
 // nothing else is left in it; a user's files stay. Returns how many files were kept.
 int remove_frame_images(const std::string& folder);
 
-// An exclusive lock on a run folder for the life of a run, render or report (flock on
-// DIR/.netfall.lock, which holds the holder's pid and command): a second command on the
-// same folder is refused, naming the holder, instead of mixing two runs' files. The lock
-// goes with the process (also when it is killed); the lock file stays, empty of meaning.
+// An exclusive lock on a run folder for the life of a run, render or report (flock on the
+// folder itself, so nothing is added to it): a second command on the same folder is
+// refused, naming the holder's pid and command (from /proc/locks), instead of mixing two
+// runs' files. The lock goes with the process, also when it is killed.
 class FolderLock {
  public:
-  // Throws std::runtime_error naming the folder and the holder's pid when it is locked.
-  FolderLock(const std::string& dir, const std::string& command);
+  // Throws std::runtime_error naming the folder and the holder when it is locked.
+  explicit FolderLock(const std::string& dir);
   ~FolderLock();
   FolderLock(FolderLock&& o) noexcept : fd_(o.fd_) { o.fd_ = -1; }
   FolderLock(const FolderLock&) = delete;
@@ -35,9 +35,8 @@ class FolderLock {
  private:
   int fd_ = -1;
 };
-inline constexpr const char* kLockFile = ".netfall.lock";
 
 // Creates dir when it is missing and takes its lock (FolderLock). Throws std::runtime_error.
-FolderLock lock_run_folder(const std::string& dir, const std::string& command);
+FolderLock lock_run_folder(const std::string& dir);
 
 }  // namespace nf

@@ -49,9 +49,7 @@ void prepare_run_folder(const std::string& dir, bool force) {
   std::error_code ec;
   if (fs::exists(dir, ec)) {
     if (!fs::is_directory(dir, ec)) throw std::runtime_error(dir + ": exists and is not a folder");
-    bool empty = true;  // but for the lock file a command on the folder holds (io/run_folder.h)
-    for (const auto& e : fs::directory_iterator(dir, ec)) empty = empty && e.path().filename() == kLockFile;
-    if (!empty) {
+    if (!fs::is_empty(dir, ec)) {
       if (!force) throw std::runtime_error(dir + ": folder exists and is not empty; use --force to overwrite it");
       // Only what a run writes is removed: a user's other files stay (io/run_folder.h).
       for (const char* f : kRunFiles) fs::remove(fs::path(dir) / f, ec);

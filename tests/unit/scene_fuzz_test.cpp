@@ -1946,7 +1946,7 @@ duration = 100.0
 
 // SIGINT and SIGTERM end the run at the next step: exit 130 / 143, run.h5 readable and
 // summary.json written with status "stopped" and the time reached; the folder is locked
-// against a second command meanwhile, naming the holder's pid.
+// against a second command meanwhile, naming the holder's pid, and nothing is added to it.
 TEST(SceneCli, SignalsStopTheRunCleanlyAndTheFolderIsLocked) {
   TempDir tmp;
   const std::string scene = tmp.path + "/long.toml";
@@ -1955,13 +1955,11 @@ TEST(SceneCli, SignalsStopTheRunCleanlyAndTheFolderIsLocked) {
     SCOPED_TRACE(strsignal(sig));
     const std::string out = tmp.path + "/run_" + std::to_string(sig);
     const pid_t pid = start_netfall(tmp.path, {"run", scene, "--quiet", "--out", out});
-    ASSERT_TRUE(wait_for(out + "/.netfall.lock", "pid " + std::to_string(pid)))
-        << read_file(tmp.path + "/bg_stderr.txt");
-    ASSERT_TRUE(wait_for(out + "/run.h5", "HDF"));
+    ASSERT_TRUE(wait_for(out + "/run.h5", "HDF")) << read_file(tmp.path + "/bg_stderr.txt");
     // A second command on the same folder is refused, naming the first.
     const CmdResult second = netfall(tmp.path, "run " + sh_quote(scene) + " --quiet --force --out " + sh_quote(out));
     EXPECT_EQ(second.rc, 4) << second.err;
-    EXPECT_NE(second.err.find("in use by pid " + std::to_string(pid)), std::string::npos) << second.err;
+    EXPECT_NE(second.err.find("in use by pid " + std::to_string(pid) + " ("), std::string::npos) << second.err;
     const CmdResult rep = netfall(tmp.path, "report " + sh_quote(out));
     EXPECT_EQ(rep.rc, 4) << rep.err;
     ::usleep(300000);
@@ -1974,6 +1972,10 @@ TEST(SceneCli, SignalsStopTheRunCleanlyAndTheFolderIsLocked) {
     EXPECT_NE(summary.find("\"status\": \"stopped\""), std::string::npos) << summary.substr(0, 400);
     EXPECT_NE(summary.find("stopped by signal " + std::to_string(sig)), std::string::npos);
     EXPECT_TRUE(fs::exists(out + "/run.xdmf"));
+    for (const auto& e : fs::directory_iterator(out))
+      EXPECT_TRUE(e.path().filename() == "run.h5" || e.path().filename() == "run.xdmf" ||
+                  e.path().filename() == "summary.json")
+          << "unexpected " << e.path();
     // The folder is free again, and its run still opens.
     const CmdResult check = netfall(tmp.path, "check " + sh_quote(scene));
     EXPECT_EQ(check.rc, 0) << check.err;
