@@ -3,11 +3,14 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <optional>
 
 #include "io/json_file.h"
+#include "io/recover.h"
 #include "io/run_file.h"
 #include "io/run_folder.h"
+#include "io/xdmf.h"
 #include "model/builder.h"
 #include "procedures/runner.h"
 #include "progress.h"
@@ -61,6 +64,44 @@ int cmd_report(const std::string& dir, const std::string& test, const std::strin
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "netfall report: %s\n", e.what());
+    return 4;
+  }
+}
+
+int cmd_recover(const std::string& dir) {
+  try {
+    const FolderLock lock(dir);
+    const fs::path h5 = fs::path(dir) / "run.h5", sj = fs::path(dir) / "summary.json";
+    if (!fs::exists(h5)) throw std::runtime_error(h5.string() + ": no run file to recover");
+    const Recovered rec = recover_run_file(h5.string());
+    const RunReader r(h5.string());
+    write_xdmf((fs::path(dir) / "run.xdmf").string(), "run.h5", r);
+    const bool summary = !fs::exists(sj);
+    if (summary) {
+      nlohmann::json j;
+      j["status"] = "killed";
+      char msg[200];
+      std::snprintf(msg, sizeof msg, "the run was killed; recovered with its %d whole frames (to t = %.6g s)",
+                    rec.frames, rec.t_last);
+      j["message"] = msg;
+      j["simulated_s"] = rec.t_last;
+      for (const char* a : {"program_version", "source_revision", "run_id", "scene_hash", "scene_path"})
+        if (r.has_attr(a)) j[std::string(a) == "scene_path" ? "scene" : a] = r.attr(a);
+      if (r.has_attr("dt")) j["dt"] = r.attr_double("dt");
+      nlohmann::json phases = nlohmann::json::array();
+      for (const PhaseRecord& p : r.phases())
+        phases.push_back(
+            {{"name", p.name}, {"type", p.type}, {"t_start", p.t_start}, {"t_end", p.t_end}, {"steps", p.steps}});
+      j["phases"] = phases;
+      write_json_atomic(sj.string(), j);
+    }
+    std::printf("%s: %s, %d whole frames to t = %.6g s, %d sensor rows%s\n", h5.string().c_str(),
+                rec.was_open ? "recovered (it was still marked open by its killed writer)" : "already readable",
+                rec.frames, rec.t_last, rec.samples,
+                summary ? "; summary.json written (status \"killed\")" : "; summary.json kept");
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "netfall recover: %s\n", e.what());
     return 4;
   }
 }

@@ -9,6 +9,9 @@ namespace nf::app {
 int cmd_render(const std::string& dir, const std::string& view, int every, const std::string& size, bool movie);
 // sensitivity: a sensitivity.json (netfall study sensitivity) to put in the dossier, or "".
 int cmd_report(const std::string& dir, const std::string& test, const std::string& sensitivity);
+// Makes a killed run's folder usable: run.h5 readable by every HDF5 tool (its whole frames
+// kept), run.xdmf and, when the run wrote none, summary.json with status "killed".
+int cmd_recover(const std::string& dir);
 // Runs the scene's MEL or SEL protocol into out (default runs/<scene>_<test>), renders the
 // key frames (first contact, maximum elongation, residual state) and a movie, and writes
 // both dossiers.

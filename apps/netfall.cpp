@@ -143,6 +143,9 @@ int main(int argc, char** argv) {
   render->add_option("--size", size, "image size WxH");
   render->add_flag("--movie", movie, "also write movie.mp4 (ffmpeg)");
 
+  CLI::App* recover =
+      app.add_subcommand("recover", "make a killed run's folder readable: run.h5 for every HDF5 tool, summary.json");
+  recover->add_option("dir", dir, "run folder")->required();
   CLI::App* report = app.add_subcommand("report", "write dossier.html and dossier.pdf from a run folder");
   report->add_option("dir", dir, "run folder")->required();
   report->add_option("--test", test, "MEL or SEL (default: from the run)");
@@ -208,6 +211,7 @@ int main(int argc, char** argv) {
   if (*run) return cmd_run(scene, out, sets, force, quiet, profile);
   if (*render) return nf::app::cmd_render(dir, view, every, size, movie);
   if (*report) return nf::app::cmd_report(dir, test, sensitivity);
+  if (*recover) return nf::app::cmd_recover(dir);
   if (*accuracy) return nf::app::cmd_study_accuracy(scene, out, sets, only, force, quiet, recompute);
   if (*sens_study) return nf::app::cmd_study_sensitivity(scene, out, sets, only, force, quiet);
   if (*certify) return nf::app::cmd_certify(scene, test, energy, out, sets, force, quiet, movie, sensitivity);

@@ -24,6 +24,7 @@ add_library(netfall_core
   io/xdmf.cpp
   io/json_file.cpp
   io/run_folder.cpp
+  io/recover.cpp
 )
 target_include_directories(netfall_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
   ${CMAKE_BINARY_DIR}/generated)

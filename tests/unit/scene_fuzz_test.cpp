@@ -2003,6 +2003,51 @@ TEST(SceneCli, OutputSizeGuard) {
   EXPECT_EQ(ok.rc, 0) << ok.err;
 }
 
+// Killed with SIGKILL at random times, a run's folder is made whole by netfall recover:
+// run.h5 opens with h5py and h5dump (no SWMR), holds only whole frames, and summary.json
+// says "killed".
+TEST(SceneCli, RecoverAfterSigkillAtRandomTimes) {
+  TempDir tmp;
+  const std::string scene = tmp.path + "/long.toml";
+  write_file(scene, kLong);
+  std::mt19937 rng(20261218u);
+  std::uniform_int_distribution<int> wait_ms(150, 1200);
+  const int kills = 20;
+  for (int k = 0; k < kills; ++k) {
+    const std::string out = tmp.path + "/run_" + std::to_string(k);
+    const pid_t pid = start_netfall(tmp.path, {"run", scene, "--quiet", "--out", out});
+    ASSERT_TRUE(wait_for(out + "/run.h5", "HDF")) << read_file(tmp.path + "/bg_stderr.txt");
+    ::usleep(1000 * wait_ms(rng));
+    ::kill(pid, SIGKILL);
+    int st = 0;
+    ::waitpid(pid, &st, 0);
+    const CmdResult r = netfall(tmp.path, "recover " + sh_quote(out));
+    ASSERT_EQ(r.rc, 0) << "kill " << k << ": " << r.err;
+    EXPECT_NE(read_file(out + "/summary.json").find("\"status\": \"killed\""), std::string::npos) << k;
+    EXPECT_EQ(netfall(tmp.path, "recover " + sh_quote(out)).rc, 0) << "a second recover changes nothing";
+    const int h5dump = std::system(("h5dump -H " + sh_quote(out + "/run.h5") + " > /dev/null 2>&1").c_str());
+    EXPECT_TRUE(WIFEXITED(h5dump) && WEXITSTATUS(h5dump) == 0) << "h5dump refuses recovered file " << k;
+  }
+  // h5py (no SWMR): every frame dataset has the same whole rows, times increase.
+  const std::string py = tmp.path + "/check.py";
+  write_file(py, R"(import sys, h5py, numpy as np
+bad = 0
+for d in sys.argv[1:]:
+    with h5py.File(d + "/run.h5", "r") as f:
+        fr = f["frames"]
+        n = {k: fr[k].shape[0] for k in fr}
+        t = fr["time"][:]
+        if len(set(n.values())) != 1 or len(t) == 0 or not np.all(np.diff(t) > 0) or not np.isfinite(fr["positions"][-1]).all():
+            print("bad", d, n); bad += 1
+print("checked", len(sys.argv) - 1, "bad", bad)
+sys.exit(1 if bad else 0)
+)");
+  std::string cmd = "/usr/bin/python3 " + sh_quote(py);
+  for (int k = 0; k < kills; ++k) cmd += " " + sh_quote(tmp.path + "/run_" + std::to_string(k));
+  const int rc = std::system((cmd + " > " + sh_quote(tmp.path + "/py.txt") + " 2>&1").c_str());
+  EXPECT_TRUE(WIFEXITED(rc) && WEXITSTATUS(rc) == 0) << read_file(tmp.path + "/py.txt");
+}
+
 TEST(SceneCli, RefusesNonEmptyFolderWithoutForce) {
   TempDir tmp;
   const std::string scene = tmp.path + "/quick.toml";
