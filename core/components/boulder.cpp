@@ -151,11 +151,11 @@ void build(Table& root, ModelBuilder& b) {
       shape.edge = edge;
       shape.bevel = bevel;
     }
-    const double mass = t.req_number("mass", Range::positive());  // [kg]
-    const Vec3 x = t.req_vec3("position");                        // [m]
-    const Vec3 v = t.vec3("velocity", Vec3::Zero());              // [m/s]
-    const Vec3 w = t.vec3("angular_velocity", Vec3::Zero());      // [rad/s]
-    const Vec3 rot = t.vec3("rotation", Vec3::Zero());            // [deg] x, y, z
+    const double mass = t.req_number("mass", Range::positive());                        // [kg]
+    const Vec3 x = t.req_vec3("position");                                              // [m]
+    const Vec3 v = t.vec3("velocity", Vec3::Zero(), Range::closed(-1000, 1000));        // [m/s]
+    const Vec3 w = t.vec3("angular_velocity", Vec3::Zero(), Range::closed(-1e4, 1e4));  // [rad/s]
+    const Vec3 rot = t.vec3("rotation", Vec3::Zero());                                  // [deg] x, y, z
     t.finish();
     if (t.failed()) continue;  // reported: build nothing from a bad table
     if (!b.claim_name(t, "name", "boulder", name)) continue;

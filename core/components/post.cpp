@@ -158,8 +158,8 @@ void build(Table& root, ModelBuilder& b) {
     const double rho = t.number("density", 7850, Range::positive());          // [kg/m^3]
     const std::string cond = t.choice("base_condition", "hinged", {"hinged", "fixed", "free"});
     const bool has_v = t.has("velocity"), has_w = t.has("angular_velocity");
-    const Vec3 v0 = t.vec3("velocity", Vec3::Zero());          // [m/s]
-    const Vec3 w0 = t.vec3("angular_velocity", Vec3::Zero());  // [rad/s]
+    const Vec3 v0 = t.vec3("velocity", Vec3::Zero(), Range::closed(-1000, 1000));        // [m/s]
+    const Vec3 w0 = t.vec3("angular_velocity", Vec3::Zero(), Range::closed(-1e4, 1e4));  // [rad/s]
     struct Att {
       std::string name;
       double height;

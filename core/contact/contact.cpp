@@ -13,7 +13,7 @@ constexpr double kContactSkin = 0.2;
 
 ContactLaw read_law(Table& t, double def_k) {
   ContactLaw L;
-  L.stiffness = t.number("stiffness", def_k, Range::positive());                      // [N/m]
+  L.stiffness = t.number("stiffness", def_k, Range::open_closed(0, 1e12));            // [N/m]
   L.damping_ratio = t.number("damping_ratio", 0.0, Range::closed(0, 10));             // [-]
   L.friction = t.number("friction", 0.5, Range::non_negative());                      // [-]
   L.tangential_ratio = t.number("tangential_ratio", 0.5, Range::open_closed(0, 10));  // [-]

@@ -255,16 +255,23 @@ std::string int_range_text(int lo, int hi) {
   return "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
 }
 
+// No quantity a scene means is this large in SI units (a key's own range is narrower).
+constexpr double kLargestValue = 1e15;
+
 // Reads a number; on failure returns the message.
 std::optional<std::string> check_number(const toml::node& n, const Range& r, double& out) {
   if (const auto* i = n.as_integer()) {
     out = static_cast<double>(i->get());
     if (!r.contains(out)) return "expected " + r.describe() + ", got " + std::to_string(i->get());
+    if (std::fabs(out) > kLargestValue)
+      return "expected a number of magnitude at most 1e15 (SI units), got " + std::to_string(i->get());
     return std::nullopt;
   }
   if (const auto* f = n.as_floating_point()) {
     out = f->get();
     if (!r.contains(out)) return "expected " + r.describe() + ", got " + fmt_num(out);
+    if (std::isfinite(out) && std::fabs(out) > kLargestValue)
+      return "expected a number of magnitude at most 1e15 (SI units), got " + fmt_num(out);
     return std::nullopt;
   }
   return "expected " + r.describe() + ", got " + describe(n);

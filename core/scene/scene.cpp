@@ -29,8 +29,8 @@ SolverOptions read_solver(Table& root, ModelBuilder& b) {
   s.finish();
 
   Table out = root.table("output");
-  b.m.output.frame_rate = out.number("frame_rate", 500, Range::open_closed(0, 1e7));    // [Hz]
-  b.m.output.force_rate = out.number("force_rate", 10000, Range::open_closed(0, 1e7));  // [Hz]
+  b.m.output.frame_rate = out.number("frame_rate", 500, Range::open_closed(0, 1e7));       // [Hz]
+  b.m.output.force_rate = out.number("force_rate", 10000, Range::open_closed(0, 1e7));     // [Hz]
   b.m.output.max_bytes = 1e9 * out.number("max_size_gb", 20, Range::open_closed(0, 1e6));  // [GB] -> [B]
   b.m.output.where = out.where("max_size_gb");
   out.finish();
@@ -58,8 +58,8 @@ void read_launch(Table& t, const ModelBuilder& b, Phase& p, const Vec3& gravity)
   const double mass = b.m.bodies.mass[p.boulder];
   const double radius = b.m.bodies.shape[p.boulder].bound_radius;
   if (t.has("position") || t.has("velocity")) {
-    p.launch_position = t.req_vec3("position");  // [m]
-    p.launch_velocity = t.req_vec3("velocity");  // [m/s]
+    p.launch_position = t.req_vec3("position");                              // [m]
+    p.launch_velocity = t.req_vec3("velocity", Range::closed(-1000, 1000));  // [m/s] each component
     return;
   }
   const Vec3 target = t.req_vec3("target");  // [m] point of impact on the net
@@ -75,9 +75,9 @@ void read_launch(Table& t, const ModelBuilder& b, Phase& p, const Vec3& gravity)
     t.number("speed", 0);
     t.number("energy", 0);
   } else if (t.has("energy")) {
-    speed = std::sqrt(2 * t.req_number("energy", Range::positive()) / mass);  // E = m v^2 / 2
+    speed = std::sqrt(2 * t.req_number("energy", Range::open_closed(0, 1e10)) / mass);  // [J] E = m v^2 / 2
   } else {
-    speed = t.req_number("speed", Range::positive());
+    speed = t.req_number("speed", Range::open_closed(0, 1000));  // [m/s]
   }
   const double gap = t.number("gap", 0.05, Range::non_negative());  // [m]
   p.launch_position = target - dir * (radius + gap);

@@ -1493,6 +1493,17 @@ TEST(SceneErrors, NegativeMass) {
                {"expected a number > 0", "got 0"});
 }
 
+// Values no scene can mean are refused at their key, before they blow a run up: a block at
+// 1e308 m/s, a contact stiffness of 1e308 N/m, a mass of 1e300 kg.
+TEST(SceneErrors, ValuesBeyondWhatASceneCanMean) {
+  expect_error(edit(kSmall, "position = [1.0, 0.0, 1.0]", "position = [1.0, 0.0, 1.0]\nvelocity = [1e308, 0.0, 0.0]"),
+               "1e308, 0.0", "boulder[0].velocity[0]", {"expected a number in [-1000, 1000]", "got 1e+308"});
+  expect_error(edit(kSmall, "friction = 0.5", "friction = 0.5\nstiffness = 1e308"), "stiffness = 1e308",
+               "contact.stiffness", {"expected a number in (0, 1e+12]", "got 1e+308"});
+  expect_error(edit(kSmall, "mass = 3.0", "mass = 1e300"), "mass = 1e300", "point[1].mass",
+               {"magnitude at most 1e15", "got 1e+300"});
+}
+
 TEST(SceneErrors, ZeroLengthCableSpan) {
   const std::string t = edit(kSmall, "position = [2.0, 0.0, 0.0]", "position = [0.0, 0.0, 0.0]");
   expect_error(t, "points = [", "cable[0].points", {"span \"a\" -> \"b\"", "zero length", "coincide"});
