@@ -157,7 +157,10 @@ void build(Table& root, ModelBuilder& b) {
     const Vec3 w = t.vec3("angular_velocity", Vec3::Zero(), Range::closed(-1e4, 1e4));  // [rad/s]
     const Vec3 rot = t.vec3("rotation", Vec3::Zero());                                  // [deg] x, y, z
     t.finish();
-    if (t.failed()) continue;  // reported: build nothing from a bad table
+    if (t.failed()) {  // reported: build nothing from a bad table
+      b.failed_table("boulder", name);
+      continue;
+    }
     if (!b.claim_name(t, "name", "boulder", name)) continue;
 
     double vol;

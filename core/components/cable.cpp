@@ -47,7 +47,10 @@ void build(Table& root, ModelBuilder& b) {
     const int per_span = t.integer("segments", 0, 0, 100000);
     const double seg_len = t.number("segment_length", 0, Range::non_negative());
     t.finish();
-    if (t.failed()) continue;  // reported: build nothing from a bad table
+    if (t.failed()) {  // reported: build nothing from a bad table
+      b.failed_table("cable", c.name);
+      continue;
+    }
     c.diameter = s.diameter;
     c.youngs = s.youngs;
     c.linear_density = s.linear_density;

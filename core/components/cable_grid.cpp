@@ -16,7 +16,10 @@ void build(Table& root, ModelBuilder& b) {
     const bool anchored = t.boolean("anchor_border", true);
     const cable::Section s = cable::read_section(t);
     t.finish();
-    if (t.failed()) continue;  // reported: build nothing from a bad table
+    if (t.failed()) {  // reported: build nothing from a bad table
+      b.failed_table("cable", name);
+      continue;
+    }
     if (!b.claim_name(t, "name", "cable", name)) continue;
     if (!(eu.norm() > 0) || !(ev.norm() > 0) || !(eu.cross(ev).norm() > 1e-12 * eu.norm() * ev.norm())) {
       t.error("edge_u", "edge_u and edge_v must be non-zero and not parallel");

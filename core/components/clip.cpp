@@ -64,7 +64,10 @@ void build(Table& root, ModelBuilder& b) {
     const bool has_len = t.has("length");
     const double len_in = t.number("length", 0, Range::non_negative());  // [m]
     t.finish();
-    if (t.failed()) continue;  // reported: build nothing from a bad table
+    if (t.failed()) {  // reported: build nothing from a bad table
+      b.failed_table("clip", name);
+      continue;
+    }
     if (pts.empty()) continue;
     const std::vector<int> nodes = b.route_ref(t, "points", pts);
     if (nodes.empty()) continue;  // unknown names, reported

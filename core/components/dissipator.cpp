@@ -79,7 +79,10 @@ void build(Table& root, ModelBuilder& b) {
     const double len_in = t.number("length", 1.0, Range::positive());  // [m] rest length
     const double mass = t.number("mass", 0, Range::non_negative());    // [kg]
     t.finish();
-    if (t.failed()) continue;  // reported: build nothing from a bad table
+    if (t.failed()) {  // reported: build nothing from a bad table
+      b.failed_table("dissipator", name);
+      continue;
+    }
 
     bool ok = b.claim_name(t, "name", "dissipator", name);
     if (k1 > 0 && !(k2 < k1)) {

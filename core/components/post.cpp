@@ -183,7 +183,10 @@ void build(Table& root, ModelBuilder& b) {
       atts.push_back({an, h, &at});
     }
     t.finish();
-    if (t.failed()) continue;  // reported: build nothing from a bad table
+    if (t.failed()) {  // reported: build nothing from a bad table
+      b.failed_table("post", name);
+      continue;
+    }
 
     bool ok = b.claim_name(t, "name", "post", name);
     if (has_dir && has_inc) {

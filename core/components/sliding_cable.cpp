@@ -69,7 +69,10 @@ void build(Table& root, ModelBuilder& b) {
     if (t.has("pinned")) pinned = t.req_string_list("pinned", 0);
     const double min_ratio = t.number("min_segment_ratio", 0.05, Range::open_closed(0, 1));  // [-]
     t.finish();
-    if (t.failed()) continue;  // reported: build nothing from a bad table
+    if (t.failed()) {  // reported: build nothing from a bad table
+      b.failed_table("cable", name);
+      continue;
+    }
     if (!b.claim_name(t, "name", "cable", name)) continue;
 
     if (pts.empty()) continue;  // already reported by req_string_list

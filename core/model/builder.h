@@ -2,6 +2,7 @@
 // ModelBuilder: the mutable workspace the component factories fill while a scene is read.
 // It owns the Model under construction and the table of named points (every node has a
 // name, so routes and anchors can refer to generated nodes too).
+#include <set>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -36,9 +37,16 @@ class ModelBuilder {
 
   // Names must be unique within a kind: records an error at t.key on a clash.
   bool claim_name(Table& t, std::string_view key, const std::string& kind, const std::string& name);
+  // A table that failed (its error reported) built nothing: a reference to its name is then
+  // a consequence of that error, not a new one ("unknown boulder"), and is not reported.
+  void failed_table(const std::string& kind, const std::string& name) { failed_.insert(kind + ":" + name); }
+  bool is_failed(const std::string& kind, const std::string& name) const {
+    return failed_.count(kind + ":" + name) > 0;
+  }
 
  private:
   std::unordered_map<std::string, int> node_index_;
+  std::set<std::string> failed_;  // "kind:name" of the tables that failed
   // Where each node comes from ("file:line:col" and key of the table that made it), for
   // messages about nodes after reading; set by claim_name() as each table is read.
   std::string origin_where_, origin_key_;

@@ -42,8 +42,15 @@ namespace {
 int boulder_ref(Table& t, std::string_view key, const ModelBuilder& b, const std::string& name) {
   for (int i = 0; i < b.m.bodies.size(); ++i)
     if (b.m.bodies.name[i] == name) return i;
-  t.error(key, "unknown boulder " + quoted(name));
+  if (!b.is_failed("boulder", name)) t.error(key, "unknown boulder " + quoted(name));
   return -1;
+}
+
+// The launch keys of a phase whose boulder is unknown: read (their own errors stand) so
+// that they are not also called unknown keys.
+void skip_launch(Table& t) {
+  for (const char* k : {"position", "velocity", "target", "direction"}) t.vec3(k, Vec3::Zero());
+  for (const char* k : {"speed", "energy", "gap"}) t.number(k, 0);
 }
 
 // Launch of an impact phase: either position + velocity, or target + direction + speed or
@@ -54,7 +61,7 @@ void read_launch(Table& t, const ModelBuilder& b, Phase& p, const Vec3& gravity)
   p.stop_speed = t.number("stop_speed", 0, Range::non_negative());  // [m/s]
   p.driven = t.boolean("driven", false);
   if (p.driven && p.stop_speed > 0) t.error("stop_speed", "a driven boulder keeps its speed: give no stop_speed");
-  if (p.boulder < 0) return;
+  if (p.boulder < 0) return skip_launch(t);
   const double mass = b.m.bodies.mass[p.boulder];
   const double radius = b.m.bodies.shape[p.boulder].bound_radius;
   if (t.has("position") || t.has("velocity")) {
@@ -250,7 +257,8 @@ void read_sensors(Table& root, ModelBuilder& b) {
       if (kinds[k].sensor_key && given[0] == kinds[k].sensor_key)
         index = kinds[k].sensor_find(b.m, t, target), kind = k;
     t.finish();
-    if (index == -1) t.error(given[0], "unknown " + given[0] + " " + quoted(t.string(given[0], "")));
+    if (index == -1 && !b.is_failed(given[0], t.string(given[0], "")))
+      t.error(given[0], "unknown " + given[0] + " " + quoted(t.string(given[0], "")));
     if (index < 0) continue;
     if (!b.claim_name(t, "name", "sensor", name)) continue;
     b.m.sensors.kind.push_back(kind);

@@ -1504,6 +1504,27 @@ TEST(SceneErrors, ValuesBeyondWhatASceneCanMean) {
                {"magnitude at most 1e15", "got 1e+300"});
 }
 
+// One bad value gives one error: the tables that refer to what it broke (a sensor on the
+// boulder, the impact that launches it, a sensor on the cable) do not add "unknown ..." and
+// "unknown key" messages of their own.
+TEST(SceneErrors, OneBadValueGivesOneError) {
+  const std::string launch = kSmall +
+                             "\n[[sensor]]\nname = \"on_ball\"\nboulder = \"ball\"\n"
+                             "[[phase]]\nname = \"hit\"\ntype = \"impact\"\nboulder = \"ball\"\nduration = 0.01\n"
+                             "target = [1.0, 0.0, 0.0]\ndirection = [0.0, 0.0, -1.0]\nspeed = 5.0\n";
+  ASSERT_TRUE(errors_of(launch).empty()) << join_lines(errors_of(launch));
+  const auto a = errors_of(edit(launch, "mass = 50.0", "mass = -50.0"));
+  ASSERT_EQ(a.size(), 1u) << join_lines(a);
+  EXPECT_NE(a[0].find("boulder[0].mass: expected a number > 0"), std::string::npos) << a[0];
+  const auto b = errors_of(edit(launch, "diameter = 0.01", "diameter = -0.01"));
+  ASSERT_EQ(b.size(), 1u) << join_lines(b);
+  EXPECT_NE(b[0].find("cable[0].diameter"), std::string::npos) << b[0];
+  // A name that is simply wrong is still an error, once.
+  const auto c = errors_of(edit(launch, "boulder = \"ball\"\nduration", "boulder = \"bal\"\nduration"));
+  ASSERT_EQ(c.size(), 1u) << join_lines(c);
+  EXPECT_NE(c[0].find("unknown boulder \"bal\""), std::string::npos) << c[0];
+}
+
 TEST(SceneErrors, ZeroLengthCableSpan) {
   const std::string t = edit(kSmall, "position = [2.0, 0.0, 0.0]", "position = [0.0, 0.0, 0.0]");
   expect_error(t, "points = [", "cable[0].points", {"span \"a\" -> \"b\"", "zero length", "coincide"});
