@@ -114,6 +114,8 @@ int main(int argc, char** argv) {
   CLI::App app{"netfall: flexible rockfall barrier workbench"};
   app.set_version_flag("--version", std::string(nf::kVersion) + " (" + nf::kRevision + ")");
   app.require_subcommand(1);
+  // --help shows every option's default (subcommands inherit the setting).
+  app.option_defaults()->always_capture_default();
 
   std::string scene, out;
   std::vector<std::string> sets;
@@ -157,7 +159,11 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingFile);
 
   CLI::App* certify = app.add_subcommand("certify", "run a MEL or SEL protocol, render key frames, write the dossiers");
-  certify->add_option("scene", scene, "scene file (TOML) with a [test] table")->required();
+  certify
+      ->add_option("scene", scene,
+                   "scene file (TOML): its [test] table, or else the launch of its first impact phase and the "
+                   "settings of the equilibrium phases around it")
+      ->required();
   certify->add_option("--test", test, "MEL or SEL")->required()->check(CLI::IsMember({"MEL", "SEL"}));
   certify->add_option("--energy", energy, "launch energy [J] (default: the scene's)")->check(CLI::PositiveNumber);
   certify->add_option("--out", out, "run folder (default: runs/<scene>_<test>)");

@@ -2080,6 +2080,18 @@ sys.exit(1 if bad else 0)
   EXPECT_TRUE(WIFEXITED(rc) && WEXITSTATUS(rc) == 0) << read_file(tmp.path + "/py.txt");
 }
 
+// --help shows each option's default, and certify's help says what it does without [test].
+TEST(SceneCli, HelpShowsTheDefaults) {
+  TempDir tmp;
+  const CmdResult r = netfall(tmp.path, "render --help");
+  ASSERT_EQ(r.rc, 0);
+  for (const char* d : {"=iso", "POSITIVE=1 ", "=1280x720"})
+    EXPECT_NE(r.out.find(d), std::string::npos) << d << "\n" << r.out;
+  const CmdResult c = netfall(tmp.path, "certify --help");
+  ASSERT_EQ(c.rc, 0);
+  EXPECT_NE(c.out.find("or else the launch of its first impact phase"), std::string::npos) << c.out;
+}
+
 TEST(SceneCli, RefusesNonEmptyFolderWithoutForce) {
   TempDir tmp;
   const std::string scene = tmp.path + "/quick.toml";
