@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <string>
 
@@ -22,15 +23,28 @@ void TerminalProgress::update(const Phase& p, double t_phase, double steps_per_s
   const double frac = p.duration > 0 ? std::min(1.0, t_phase / p.duration) : 1;
   const int width = 30;
   const int fill = static_cast<int>(frac * width);
-  // ETA: the rest of this phase and the later ones at the current speed (an upper bound
-  // when an equilibrium ends early on its residual).
-  double remaining = p.duration - t_phase;  // [s] simulated
-  for (int k = index_ + 1; k < count_; ++k) remaining += m_.phases[k].duration;
-  const double eta = steps_per_s > 0 ? remaining / m_.dt / steps_per_s : 0;  // [s] wall
+  // The phase's ETA from its measured simulated-time rate (a relaxation steps on its own,
+  // larger step); the run's adds the later phases, each at its own step (a relaxation's
+  // from the build's critical step estimate) and the measured step rate: an estimate, high
+  // when an equilibrium ends early on its residual, low when a block in the net shortens
+  // a relaxation's step.
+  if (rate_phase_ == index_ && wall_s > last_wall_ && t_phase > last_t_)
+    sim_rate_ = (t_phase - last_t_) / (wall_s - last_wall_);
+  else if (rate_phase_ != index_)
+    sim_rate_ = 0;
+  rate_phase_ = index_, last_t_ = t_phase, last_wall_ = wall_s;
+  const double phase_eta = sim_rate_ > 0 ? (p.duration - t_phase) / sim_rate_ : 0;  // [s] wall
+  double run_eta = phase_eta;
+  for (int k = index_ + 1; k < count_ && steps_per_s > 0; ++k) {
+    const Phase& q = m_.phases[k];
+    const bool relax = q.kinetic_damping && q.step_ratio > 0 && std::isfinite(m_.dt_critical);
+    run_eta += q.duration / (relax ? std::max(m_.dt, q.step_ratio * m_.dt_critical) : m_.dt) / steps_per_s;
+  }
   std::string bar(fill, '#');
   bar.resize(width, '.');
-  std::fprintf(stderr, "\r[%d/%d] %-14.14s [%s] %5.1f%%  t=%.4f s  %.3g steps/s  ETA %.0f s   ", index_ + 1, count_,
-               p.name.c_str(), bar.c_str(), 100 * frac, t_phase, steps_per_s, eta);
+  std::fprintf(stderr, "\r[%d/%d] %-14.14s [%s] %5.1f%%  t=%.4f s  %.3g steps/s  phase ETA %.0f s, run %s%.0f s   ",
+               index_ + 1, count_, p.name.c_str(), bar.c_str(), 100 * frac, t_phase, steps_per_s, phase_eta,
+               index_ + 1 < count_ ? "about " : "", run_eta);
   drawn_ = true;
 }
 

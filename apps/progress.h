@@ -17,6 +17,10 @@ class TerminalProgress : public ProgressSink {
   bool drawn_ = false;
   const Model& m_;
   int index_ = 0, count_ = 0;
+  // The current phase's simulated-time rate, from the last two updates.
+  int rate_phase_ = -1;
+  double last_t_ = 0, last_wall_ = 0;  // [s] simulated into the phase, [s] wall
+  double sim_rate_ = 0;                // [s simulated / s wall]
 };
 
 }  // namespace nf::app
