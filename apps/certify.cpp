@@ -35,13 +35,18 @@ std::optional<FolderLock> lock_existing(const std::string& dir) {
 }  // namespace
 
 int cmd_render(const std::string& dir, const std::string& view, int every, const std::string& size, bool movie) {
+  viz::RenderOptions o;
+  try {
+    viz::parse_size(size, o.width, o.height);
+  } catch (const std::exception& e) {  // a command-line mistake
+    std::fprintf(stderr, "netfall render: %s\n", e.what());
+    return 2;
+  }
   try {
     const auto lock = lock_existing(dir);
-    viz::RenderOptions o;
     o.view = view;
     o.every = every;
     o.movie = movie;
-    viz::parse_size(size, o.width, o.height);
     const viz::RenderResult r = viz::render_run(dir, o);
     std::printf("%d frames in %s/frames/ (%.1f s)%s\n", r.frames_written, dir.c_str(), r.seconds,
                 movie ? (", movie " + dir + "/movie.mp4").c_str() : "");

@@ -5,7 +5,9 @@
 #include <unistd.h>
 
 #include <QByteArray>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
@@ -23,11 +25,12 @@ namespace {
 namespace fs = std::filesystem;
 
 void write_file(const fs::path& p, const std::string& text) {
+  errno = 0;
   std::ofstream out(p, std::ios::binary | std::ios::trunc);
-  if (!out) throw std::runtime_error(p.string() + ": cannot create the file");
+  if (!out) throw std::runtime_error(p.string() + ": cannot create the file (" + std::strerror(errno) + ")");
   out.write(text.data(), static_cast<std::streamsize>(text.size()));
   out.flush();
-  if (!out) throw std::runtime_error(p.string() + ": cannot write the file");
+  if (!out) throw std::runtime_error(p.string() + ": cannot write the file (" + std::strerror(errno) + ")");
 }
 
 }  // namespace

@@ -176,9 +176,13 @@ void place_camera(vtkCamera* cam, const CameraPose& p) {
 void parse_size(const std::string& text, int& width, int& height) {
   int w = 0, h = 0;
   char x = 0, extra = 0;
+  // The offscreen renderer's buffers (4 samples per pixel) grow with the area: above about
+  // 8 megapixels it may run out of memory and abort, so larger frames are refused here.
   if (std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') || w < 16 || h < 16 ||
-      w > 8192 || h > 8192)
-    throw std::runtime_error("bad size \"" + text + "\": expected WxH, e.g. 1280x720 (16..8192 each)");
+      w > 8192 || h > 8192 || static_cast<long>(w) * h > 3840L * 2160L)
+    throw std::runtime_error("bad size \"" + text +
+                             "\": expected WxH, e.g. 1280x720 (16..8192 each, at most 3840x2160 = 8.3 megapixels "
+                             "in all: larger frames need more memory than offscreen rendering can count on)");
   width = w;
   height = h;
 }

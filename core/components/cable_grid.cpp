@@ -11,22 +11,20 @@ void build(Table& root, ModelBuilder& b) {
     const Vec3 origin = t.req_vec3("origin");  // [m] corner node [0,0]
     const Vec3 eu = t.req_vec3("edge_u");      // [m] corner [0,0] -> [nu,0]
     const Vec3 ev = t.req_vec3("edge_v");      // [m] corner [0,0] -> [0,nv]
-    const int nu = t.req_integer("cells_u", 1, 2000);
-    const int nv = t.req_integer("cells_v", 1, 2000);
+    // One limit: 1998 cells a side keep the grid under 4,000,000 nodes whatever the other.
+    const int nu = t.req_integer("cells_u", 1, 1998);
+    const int nv = t.req_integer("cells_v", 1, 1998);
     const bool anchored = t.boolean("anchor_border", true);
     const cable::Section s = cable::read_section(t);
     t.finish();
     if (t.failed()) {  // reported: build nothing from a bad table
       b.failed_table("cable", name);
+      b.failed_table("anchor*", name + "[");  // its border anchors, by their node names
       continue;
     }
     if (!b.claim_name(t, "name", "cable", name)) continue;
     if (!(eu.norm() > 0) || !(ev.norm() > 0) || !(eu.cross(ev).norm() > 1e-12 * eu.norm() * ev.norm())) {
       t.error("edge_u", "edge_u and edge_v must be non-zero and not parallel");
-      continue;
-    }
-    if (static_cast<long>(nu + 1) * (nv + 1) > 4000000) {
-      t.error("cells_u", "grid too large (more than 4,000,000 nodes)");
       continue;
     }
     const int ci = static_cast<int>(b.m.cables.size());

@@ -92,6 +92,9 @@ FolderLock::FolderLock(const std::string& dir) {
 
 FolderLock lock_run_folder(const std::string& dir) {
   std::error_code ec;
+  if (fs::is_symlink(fs::symlink_status(dir, ec)) && !fs::exists(dir, ec))
+    throw std::runtime_error(dir + ": is a symbolic link to " + fs::read_symlink(dir, ec).string() +
+                             ", which does not exist");
   if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) throw std::runtime_error(dir + ": exists and is not a folder");
   fs::create_directories(dir, ec);
   if (ec) throw std::runtime_error(dir + ": cannot create folder (" + ec.message() + ")");

@@ -40,8 +40,13 @@ class ModelBuilder {
   // A table that failed (its error reported) built nothing: a reference to its name is then
   // a consequence of that error, not a new one ("unknown boulder"), and is not reported.
   void failed_table(const std::string& kind, const std::string& name) { failed_.insert(kind + ":" + name); }
+  // Also true when a failed table generated names starting with what it recorded under
+  // kind + "*" (a grid "g" that failed: its border anchors "g[i,j]").
   bool is_failed(const std::string& kind, const std::string& name) const {
-    return failed_.count(kind + ":" + name) > 0;
+    if (failed_.count(kind + ":" + name)) return true;
+    for (auto it = failed_.lower_bound(kind + "*:"); it != failed_.end() && it->rfind(kind + "*:", 0) == 0; ++it)
+      if (name.rfind(it->substr(kind.size() + 2), 0) == 0) return true;
+    return false;
   }
 
  private:

@@ -1519,6 +1519,11 @@ TEST(SceneErrors, OneBadValueGivesOneError) {
   const auto b = errors_of(edit(launch, "diameter = 0.01", "diameter = -0.01"));
   ASSERT_EQ(b.size(), 1u) << join_lines(b);
   EXPECT_NE(b[0].find("cable[0].diameter"), std::string::npos) << b[0];
+  // A grid that fails takes its border anchors with it: a sensor on one adds no error.
+  const auto g = errors_of(read_file(std::string(NETFALL_SOURCE_DIR) + "/templates/scenes/cable_net.toml"),
+                           {"cable_grid.0.cells_u=2000"});
+  ASSERT_EQ(g.size(), 1u) << join_lines(g);
+  EXPECT_NE(g[0].find("cells_u: expected an integer in [1, 1998]"), std::string::npos) << g[0];
   // A name that is simply wrong is still an error, once.
   const auto c = errors_of(edit(launch, "boulder = \"ball\"\nduration", "boulder = \"bal\"\nduration"));
   ASSERT_EQ(c.size(), 1u) << join_lines(c);
@@ -1906,6 +1911,7 @@ TEST(SceneCli, EveryDocumentedExitCode) {
              "[[anchor]]\npoint = \"a\"\n[[cable]]\nname = \"c\"\npoints = [\"a\", \"b\"]\ndiameter = 0.02\n"
              "[[phase]]\nname = \"p\"\nduration = 0.5\n");
   fs::create_directories(tmp.path + "/empty_dir");
+  fs::create_symlink(tmp.path + "/nowhere", tmp.path + "/dangling");
   const struct {
     std::string args;
     int rc;
@@ -1919,6 +1925,9 @@ TEST(SceneCli, EveryDocumentedExitCode) {
       {"run " + sh_quote(good) + " --bogus", 2, "an unknown flag"},
       {"run", 2, "a missing argument"},
       {"render " + sh_quote(tmp.path) + " --view sideways", 2, "a bad --view"},
+      {"render " + sh_quote(tmp.path) + " --size 8000x8000", 2, "a frame size beyond the renderer's memory"},
+      {"run " + sh_quote(good) + " --quiet --out " + sh_quote(tmp.path + "/dangling"), 4,
+       "a dangling symlink as --out"},
       {"run " + sh_quote(unstable) + " --quiet --out " + sh_quote(tmp.path + "/r2"), 3, "an unstable run"},
       {"run " + sh_quote(tmp.path + "/missing.toml") + " --quiet --out " + sh_quote(tmp.path + "/r3"), 4,
        "a missing scene file"},
@@ -1933,6 +1942,9 @@ TEST(SceneCli, EveryDocumentedExitCode) {
     }
   }
   EXPECT_FALSE(fs::exists(tmp.path + "/r3"));
+  EXPECT_NE(netfall(tmp.path, "run " + sh_quote(good) + " --quiet --out " + sh_quote(tmp.path + "/dangling"))
+                .err.find("is a symbolic link to " + tmp.path + "/nowhere, which does not exist"),
+            std::string::npos);
 }
 
 // A long run started in the background (fork + exec, its output to files in dir); its pid.
