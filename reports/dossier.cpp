@@ -634,9 +634,9 @@ Dossier build_dossier(const std::string& run_dir, const ReportOptions& o) {
       if (p >= L.impact && p <= L.hold && d.hist.elongation[k] > emax) emax = d.hist.elongation[k], k_max = k;
       if (p == L.hold) k_res = k;
     }
-    if (k_contact >= 0) L.key_frames.push_back({"first contact", k_contact, d.hist.t[k_contact], "", -1});
-    if (k_max >= 0) L.key_frames.push_back({"maximum elongation", k_max, d.hist.t[k_max], "", -1});
-    if (k_res >= 0) L.key_frames.push_back({"residual state", k_res, d.hist.t[k_res], "", -1});
+    if (k_contact >= 0) L.key_frames.push_back({"first contact", k_contact, d.hist.t[k_contact], ""});
+    if (k_max >= 0) L.key_frames.push_back({"maximum elongation", k_max, d.hist.t[k_max], ""});
+    if (k_res >= 0) L.key_frames.push_back({"residual state", k_res, d.hist.t[k_res], ""});
     for (const KeyFrame& kf : L.key_frames)
       if (!g.frames.count(kf.frame)) g.frames[kf.frame] = shape_at(r, kf.frame);
     d.launches.push_back(std::move(L));
@@ -665,7 +665,7 @@ Dossier build_dossier(const std::string& run_dir, const ReportOptions& o) {
     for (Launch& L : d.launches)
       for (KeyFrame& kf : L.key_frames)  // the frame itself or none: a neighbour would show another instant
         for (const auto& [n, p] : numbered)
-          if (n == kf.frame && kf.image.empty()) kf.image = p, kf.image_frame = n;
+          if (n == kf.frame && kf.image.empty()) kf.image = p;
   }
 
   evaluate_checks(d);

@@ -105,8 +105,7 @@ struct KeyFrame {
   std::string what;  // "first contact", "maximum elongation", "residual state"
   int frame = -1;
   double t = 0;
-  std::string image;  // rendered PNG (viz), or ""
-  int image_frame = -1;
+  std::string image;  // the PNG rendered at this very frame (viz), or ""
 };
 
 // What became of the block in a launch, decided once (block_fate) and read by every place
