@@ -152,8 +152,8 @@ void test_conditions(const Dossier& d, std::vector<Check>& out) {
 
 // A hold relaxed by kinetic damping brings the block to rest by construction: say how much
 // energy the relaxation took out and that the rebound was not simulated.
-std::string hold_relaxation_note(const Dossier& d, const Launch& L) {
-  if (L.hold <= L.impact || L.hold >= static_cast<int>(d.phases.size()) || !d.phases[L.hold].step_ratio) return "";
+std::string hold_relaxation_note(const Launch& L) {
+  if (!L.relaxed_hold) return "";
   double removed = 0;  // [J]
   for (const EnergyShare& s : L.energy_split)
     if (s.group == "rebound") removed += s.J;
@@ -257,7 +257,7 @@ void evaluate_checks(Dossier& d) {
           c.value = fmt::mps(*L.boulder_speed_end) + " at the end of " + L.hold_name;
           c.margin = fmt::signed_fixed(e.stopped_speed - *L.boulder_speed_end, 2) + " m/s";
           c.status = L.fate == BlockFate::kHeld ? Status::kPass : Status::kFail;
-          c.note += hold_relaxation_note(d, L);
+          c.note += hold_relaxation_note(L);
           break;
       }
       out.push_back(c);

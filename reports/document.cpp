@@ -339,11 +339,8 @@ Document make_document(const Dossier& d) {
     });
     row("Block stopped and held", [&](const Launch& L) {
       switch (L.fate) {
-        case BlockFate::kHeld: {
-          const bool relaxed = L.hold > L.impact && L.hold < static_cast<int>(d.phases.size()) &&
-                               d.phases[L.hold].step_ratio.has_value();
-          return c(relaxed ? "yes, after a relaxed hold (rebound not simulated: Section 5)" : "yes", "pass");
-        }
+        case BlockFate::kHeld:
+          return c(L.relaxed_hold ? "yes, after a relaxed hold (rebound not simulated: Section 5)" : "yes", "pass");
         case BlockFate::kPassedThrough:
           return c("no: passed through", "fail");
         case BlockFate::kStillMoving:

@@ -524,6 +524,7 @@ Dossier build_dossier(const std::string& run_dir, const ReportOptions& o) {
     L.stopped = jbool(ph, "boulder_stopped");
     L.passed = jbool(ph, "boulder_passed");
     L.fate = block_fate(L, d.etag);
+    L.relaxed_hold = L.hold > L.impact && d.phases[L.hold].step_ratio.has_value();
     // A residual height is classified only with the block at rest in the net.
     const bool at_rest = L.fate == BlockFate::kHeld || L.fate == BlockFate::kUnknown;
     if (L.h_ratio && at_rest) L.category = height_category(d.etag, *L.h_ratio);

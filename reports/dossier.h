@@ -142,6 +142,7 @@ struct Launch {
   Opt boulder_speed_end;
   std::optional<bool> stopped, passed;
   BlockFate fate = BlockFate::kUnknown;
+  bool relaxed_hold = false;  // the hold is a dynamic relaxation (kinetic damping): the rest is its doing
   std::vector<SensorPeak> sensors;
   std::vector<ElementPeak> elements;  // over the impact and its hold, largest first
   std::vector<DeviceResult> devices;  // state at the end of the launch (hold)

@@ -348,9 +348,15 @@ std::string scene_hash_of(const std::string& text) {
   return buf;
 }
 
-double estimate_run_bytes(const Model& m) {
-  double t = 0;  // [s]
+// [s] every phase to its full duration
+static double phases_duration(const Model& m) {
+  double t = 0;
   for (const Phase& p : m.phases) t += p.duration;
+  return t;
+}
+
+double estimate_run_bytes(const Model& m) {
+  const double t = phases_duration(m);
   const double frames = std::floor(t * m.output.frame_rate) + 2, samples = std::floor(t * m.output.force_rate) + 2;
   const double frame = 12.0 + 24.0 * m.nodes.size() + 4.0 * m.bars.size() + 4.0 * m.contact_set.segments() +
                        56.0 * m.bodies.size();  // [B] time + phase, f64 xyz, f32 forces, body x + q
@@ -360,8 +366,7 @@ double estimate_run_bytes(const Model& m) {
 std::string run_size_error(const Model& m) {
   const double bytes = estimate_run_bytes(m);
   if (bytes <= m.output.max_bytes) return "";
-  double t = 0;  // [s]
-  for (const Phase& p : m.phases) t += p.duration;
+  const double t = phases_duration(m);  // [s]
   char buf[512];
   std::snprintf(buf, sizeof buf,
                 "%s: output.max_size_gb: the run would write about %.3g GB to run.h5 (%d nodes, %d segments, frames at "
@@ -375,8 +380,8 @@ std::string run_size_error(const Model& m) {
 std::string new_run_id() {
   std::random_device rd;
   const uint64_t t = static_cast<uint64_t>(std::chrono::steady_clock::now().time_since_epoch().count());
-  const uint64_t id = ((static_cast<uint64_t>(rd()) << 32) ^ rd()) ^ (t * 0x9e3779b97f4a7c15ull) ^
-                      static_cast<uint64_t>(::getpid());
+  const uint64_t id =
+      ((static_cast<uint64_t>(rd()) << 32) ^ rd()) ^ (t * 0x9e3779b97f4a7c15ull) ^ static_cast<uint64_t>(::getpid());
   char buf[17];
   std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(id));
   return buf;
