@@ -19,6 +19,13 @@ if(NOT TARGET Qt6::Charts)
   message(STATUS "reports: Qt6Charts imported from ${NETFALL_QT6_CHARTS_LIB} (no Qt6OpenGL CMake package)")
 endif()
 
+# Qt's PDF writer makes neither bookmarks nor internal links: libqpdf adds them to the file.
+find_package(qpdf CONFIG QUIET)
+if(NOT TARGET qpdf::libqpdf)
+  message(FATAL_ERROR "reports: libqpdf (Debian package libqpdf-dev) is needed for the PDF dossier's bookmarks "
+    "and links; bash .ci/setup installs it")
+endif()
+
 # The templates and the ETAG 27 table are compiled in (so an installed binary needs no
 # source tree) and regenerated when they change; NETFALL_DOSSIER_TEMPLATES=DIR overrides
 # them at run time.
@@ -44,13 +51,16 @@ add_library(netfall_reports
   study_chart.cpp
   html_writer.cpp
   pdf_writer.cpp
+  pdf_navigation.cpp
   ${_nf_tpl_header}
 )
 # Both "report.h" and "reports/report.h" resolve.
 target_include_directories(netfall_reports PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR}
   PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(netfall_reports PUBLIC netfall_core PRIVATE Qt6::Charts Qt6::Widgets Qt6::Gui Qt6::Core)
-target_compile_definitions(netfall_reports PRIVATE QT_NO_KEYWORDS)
+target_link_libraries(netfall_reports PUBLIC netfall_core PRIVATE Qt6::Charts Qt6::Widgets Qt6::Gui Qt6::Core
+  qpdf::libqpdf)
+# POINTERHOLDER_TRANSITION=4: qpdf's headers without their deprecated PointerHolder.
+target_compile_definitions(netfall_reports PRIVATE QT_NO_KEYWORDS POINTERHOLDER_TRANSITION=4)
 
 # A stand-alone `netfall_report DIR [--test MEL|SEL] [PNG...]` for trying the writers before
 # `netfall report` exists (not built by default).
@@ -65,8 +75,8 @@ if(NETFALL_TESTS)
   include(GoogleTest)
   add_executable(report_test ${CMAKE_SOURCE_DIR}/tests/reports/report_test.cpp)
   target_link_libraries(report_test PRIVATE netfall_reports netfall_core Qt6::Gui Qt6::Core
-    GTest::gtest GTest::gtest_main)
-  target_compile_definitions(report_test PRIVATE QT_NO_KEYWORDS
+    qpdf::libqpdf GTest::gtest GTest::gtest_main)
+  target_compile_definitions(report_test PRIVATE QT_NO_KEYWORDS POINTERHOLDER_TRANSITION=4
     NETFALL_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     NETFALL_BIN="$<TARGET_FILE:netfall>"
     NETFALL_REPORT_TEST_DATA="${CMAKE_CURRENT_BINARY_DIR}/report_test_data")

@@ -46,6 +46,11 @@ std::string markup_html(const std::string& m) {
   return s;
 }
 
+int gallery_columns(const std::vector<FigureBlock>& figs) {
+  if (figs.empty() || !(figs.front().width > 0)) return 1;
+  return std::max(1, static_cast<int>(std::floor(1.0 / figs.front().width + 1e-9)));
+}
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -97,10 +102,11 @@ struct Builder {
     b.items = items;
     cur->blocks.push_back(b);
   }
-  void code(const std::string& t) {
+  void code(const std::string& t, const std::string& cls = "") {
     Block b;
     b.kind = Block::Kind::kCode;
     b.text = t;
+    b.cls = cls;
     cur->blocks.push_back(b);
   }
   TableBlock& table(const std::string& caption, std::vector<std::string> head, std::vector<double> widths,
@@ -768,7 +774,7 @@ Document make_document(const Dossier& d) {
       f.caption = L.label + ", " + kf.what + " (t = " + fmt::s(kf.t) + ")";
       f.image_path = kf.image;
       f.aspect = 0.5625;
-      f.width = 1.0 / 3.0;
+      f.width = 1.0;  // full width: the colour bar's numbers are read at 100 %
       imgs.push_back(f);
     }
     if (!imgs.empty()) B.gallery(imgs);
@@ -910,10 +916,34 @@ Document make_document(const Dossier& d) {
         "excludes it. Gravitational is the potential energy relative to the start of the run.");
   }
 
-  // Annex B: the scene file.
+  // Annex B: the scene file as its author wrote it, then what changed it for this run.
   B.section("annex-scene", "B", "Annex B: scene file");
-  B.para("The scene text as stored in run.h5 (before any --set override).");
-  B.code(d.scene_text.empty() ? "(run.h5 holds no scene text)" : d.scene_text);
+  if (!d.scene_file_text.empty()) {
+    B.para("The scene file " + (d.scene_path.empty() ? std::string() : d.scene_path + " ") +
+           "as written, read when the run started (line numbers as in the messages of netfall check):");
+    B.code(d.scene_file_text, "numbered");
+    if (!d.scene_overrides_known) {
+      B.para(
+          "Changes made with --set: not recorded in this run file (made by an older netfall); the scene as run, "
+          "with them, is run.h5's scene_text attribute.");
+    } else if (d.scene_overrides.empty()) {
+      B.para("Changes made with --set: none.");
+    } else {
+      B.para(
+          "Changes made with --set, in the order applied (netfall certify adds its own: it sets test.protocol and "
+          "removes the file's [[phase]] list):");
+      std::string lines;
+      for (const std::string& o : d.scene_overrides) lines += o + "\n";
+      B.code(lines);
+    }
+  } else {
+    B.note(
+        "run.h5 holds no copy of the scene file as written (it was made by an older netfall): below is the scene as "
+        "run, re-serialised from the parsed file with any --set overrides applied, so the file's comments and layout "
+        "are lost and numbers may show round-off digits.",
+        "info");
+    B.code(d.scene_text.empty() ? "(run.h5 holds no scene text)" : d.scene_text, "numbered");
+  }
   return doc;
 }
 

@@ -44,7 +44,7 @@ struct Block {
   enum class Kind { kPara, kNote, kHeading, kTable, kFigure, kGallery, kList, kCode };
   Kind kind = Kind::kPara;
   std::string text;                // markup (para, note, code: literal)
-  std::string cls;                 // note: "warn", "fail", "info"
+  std::string cls;                 // note: "warn", "fail", "info"; code: "numbered" (line numbers)
   std::string id, number;          // heading
   std::vector<std::string> items;  // list (markup)
   TableBlock table;
@@ -71,6 +71,10 @@ struct Document {
 };
 
 Document make_document(const Dossier& d);
+
+// Images per row of a gallery: as many as the first figure's width (a share of the text
+// width) allows, at least one.
+int gallery_columns(const std::vector<FigureBlock>& figs);
 
 // Markup -> HTML (escaped; <b>, <sub>).
 std::string markup_html(const std::string& markup);

@@ -35,6 +35,17 @@ std::optional<bool> jbool(const nlohmann::json& j, const char* key) {
   if (it == j.end() || !it->is_boolean()) return std::nullopt;
   return it->get<bool>();
 }
+std::vector<std::string> split_lines(const std::string& text) {
+  std::vector<std::string> out;
+  size_t at = 0;
+  while (at < text.size()) {
+    const size_t nl = text.find('\n', at);
+    out.push_back(text.substr(at, nl == std::string::npos ? std::string::npos : nl - at));
+    if (nl == std::string::npos) break;
+    at = nl + 1;
+  }
+  return out;
+}
 std::string jstr(const nlohmann::json& j, const char* key, const std::string& def = "") {
   if (!j.is_object()) return def;
   auto it = j.find(key);
@@ -231,6 +242,11 @@ Dossier build_dossier(const std::string& run_dir, const ReportOptions& o) {
   d.program_version = r.has_attr("program_version") ? r.attr("program_version") : jstr(s, "program_version");
   d.source_revision = r.has_attr("source_revision") ? r.attr("source_revision") : jstr(s, "source_revision");
   d.scene_text = r.has_attr("scene_text") ? r.attr("scene_text") : "";
+  d.scene_file_text = r.has_attr("scene_file_text") ? r.attr("scene_file_text") : "";
+  d.scene_overrides_known = r.has_attr("scene_overrides");
+  if (d.scene_overrides_known)
+    for (const std::string& line : split_lines(r.attr("scene_overrides")))
+      if (!line.empty()) d.scene_overrides.push_back(line);
   if (!o.sensitivity.empty())
     read_sensitivity(o.sensitivity, r.has_attr("scene_file_text") ? r.attr("scene_file_text") : "", d);
   d.frame_rate = r.has_attr("frame_rate") ? r.attr_double("frame_rate") : 0;

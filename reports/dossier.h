@@ -242,7 +242,10 @@ struct Geometry {
 
 struct Dossier {
   std::string run_dir, generated_at;
-  std::string scene_name, scene_description, scene_path, scene_text;
+  std::string scene_name, scene_description, scene_path, scene_text;  // scene_text: as run (re-serialised)
+  std::string scene_file_text;               // the scene file as written, comments and all ("" in older run files)
+  std::vector<std::string> scene_overrides;  // what changed it before the run, in order: "--set k=v", "erase k"
+  bool scene_overrides_known = false;        // run.h5 records them (older files do not)
   std::string program_version, source_revision, report_version;
   std::string status, message;
   std::string test;         // "MEL", "SEL" or "" (custom protocol)

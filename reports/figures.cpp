@@ -58,6 +58,8 @@ void style_chart(QChart* c, bool legend = true) {
   c->legend()->setAlignment(Qt::AlignBottom);
   c->legend()->setFont(font_px(10));
   c->legend()->setLabelColor(QColor("#222222"));
+  // Lines show as lines (dashed ones dashed), markers as their shapes, bars and bands as boxes.
+  c->legend()->setMarkerShape(QLegend::MarkerShapeFromSeries);
   c->setAnimationOptions(QChart::NoAnimation);
 }
 
@@ -107,12 +109,34 @@ void hide_marker(QChart* c, QAbstractSeries* s) {
   for (QLegendMarker* m : c->legend()->markers(s)) m->setVisible(false);
 }
 
+std::vector<ChartLegend>* g_legends = nullptr;  // set by legends_of while it draws
+
+void record_legend(QChart* chart) {
+  ChartLegend l;
+  auto drawn = [&](const QString& name) {
+    if (std::find(l.drawn.begin(), l.drawn.end(), name.toStdString()) == l.drawn.end())
+      l.drawn.push_back(name.toStdString());
+  };
+  for (QAbstractSeries* s : chart->series()) {
+    if (auto* bars = qobject_cast<QAbstractBarSeries*>(s)) {
+      for (QBarSet* set : bars->barSets()) drawn(set->label());
+    } else {
+      drawn(s->name());
+    }
+  }
+  if (chart->legend()->isVisible())
+    for (QLegendMarker* m : chart->legend()->markers())
+      if (m->isVisible()) l.listed.push_back(m->label().toStdString());
+  g_legends->push_back(std::move(l));
+}
+
 void render_chart(QChart* chart, QPainter& p, const QRectF& target) {
   const double W = kLogicalWidth, H = W * target.height() / target.width();
   QGraphicsScene scene;
   scene.addItem(chart);  // the scene owns the chart
   chart->setGeometry(QRectF(0, 0, W, H));
   scene.setSceneRect(0, 0, W, H);
+  if (g_legends) record_legend(chart);  // in its scene: the legend is laid out
   p.save();
   p.setRenderHint(QPainter::Antialiasing);
   p.setRenderHint(QPainter::TextAntialiasing);
@@ -413,6 +437,7 @@ DrawFn chart_elongation(const Dossier& d, const Launch* L) {
     auto* ay = value_axis("elongation [m]", 0, ymax * 1.05, 6);
     c->addAxis(ax, Qt::AlignBottom);
     c->addAxis(ay, Qt::AlignLeft);
+    attach(c, s, ax, ay);
     if (!L) {
       // Phase boundaries, and the phase names on a top axis where they fit.
       auto* top = new QCategoryAxis;
@@ -426,21 +451,21 @@ DrawFn chart_elongation(const Dossier& d, const Launch* L) {
       const QFontMetricsF fm(font_px(8));
       const double px_per_s = (kLogicalWidth - 60) / std::max(t1 - t0, 1e-9);
       int blank = 0;
+      bool listed = false;  // one legend entry for all the boundaries
       for (const PhaseRow& ph : d.phases) {
         const QString name = qs(ph.name);
         const bool fits = fm.horizontalAdvance(name) + 4 < (ph.t_end - ph.t_start) * px_per_s;
         top->append(fits ? name : QString(++blank, QChar(' ')), std::min(ph.t_end, t1));
         if (ph.t_start <= t0 + 1e-12) continue;
-        auto* b = line("", QColor("#9aa3ab"), 0.8, Qt::DashLine);
+        auto* b = line("phase boundary", QColor("#9aa3ab"), 0.8, Qt::DashLine);
         b->append(ph.t_start, ay->min());
         b->append(ph.t_start, ay->max());
         attach(c, b, ax, ay);
-        hide_marker(c, b);
+        if (listed) hide_marker(c, b);
+        listed = true;
       }
       c->addAxis(top, Qt::AlignTop);
-    }
-    attach(c, s, ax, ay);
-    if (L) {
+    } else {
       const QScatterSeries::MarkerShape shapes[] = {
           QScatterSeries::MarkerShapeCircle, QScatterSeries::MarkerShapeTriangle, QScatterSeries::MarkerShapeRectangle};
       int i = 0;
@@ -457,8 +482,6 @@ DrawFn chart_elongation(const Dossier& d, const Launch* L) {
         }
         ++i;
       }
-    } else {
-      c->legend()->setVisible(false);
     }
     render_chart(c, p, r);
   };
@@ -1047,6 +1070,17 @@ DrawFn drawing_key_frames(const Dossier& d, const Launch& L) {
     }
     p.restore();
   };
+}
+
+std::vector<ChartLegend> legends_of(const DrawFn& f) {
+  std::vector<ChartLegend> out;
+  QImage img(520, 300, QImage::Format_RGB32);
+  img.fill(Qt::white);
+  QPainter p(&img);
+  g_legends = &out;
+  f(p, QRectF(0, 0, img.width(), img.height()));
+  g_legends = nullptr;
+  return out;
 }
 
 DrawFn image_file(const std::string& path) {

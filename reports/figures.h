@@ -32,6 +32,14 @@ DrawFn drawing_key_frames(const Dossier& d, const Launch& L);
 // A PNG file, scaled to fit.
 DrawFn image_file(const std::string& path);
 
+// What a chart drew, series by series in the order drawn (bar series: each bar set), and
+// what its legend lists, entry by entry: the two agree in every chart of the dossier.
+struct ChartLegend {
+  std::vector<std::string> drawn, listed;
+};
+// Draws f into a small image and returns the legend of each chart it drew (for the tests).
+std::vector<ChartLegend> legends_of(const DrawFn& f);
+
 // Aspect ratios (height / width) the drawings look best at.
 double kit_aspect(const Dossier& d);
 double key_frames_aspect(const Dossier& d, const Launch& L);

@@ -81,10 +81,22 @@ data block_data(const Block& b) {
       o.set("items", items);
       break;
     }
-    case Block::Kind::kCode:
+    case Block::Kind::kCode: {
+      // One element per line of the text, so CSS can number them and indent wrapped rows.
       o.set("is_code", true);
-      o.set("code_text", b.text);
+      o.set("code_numbered", b.cls == "numbered");
+      std::string text = b.text;
+      while (!text.empty() && (text.back() == '\n' || text.back() == ' ')) text.pop_back();
+      data lines{data::type::list};
+      size_t at = 0;
+      while (at <= text.size()) {
+        const size_t nl = std::min(text.find('\n', at), text.size());
+        lines.push_back(data("line", text.substr(at, nl - at)));
+        at = nl + 1;
+      }
+      o.set("code_lines", lines);
       break;
+    }
     case Block::Kind::kTable: {
       const TableBlock& t = b.table;
       o.set("is_table", true);
@@ -135,6 +147,7 @@ data block_data(const Block& b) {
     }
     case Block::Kind::kGallery: {
       o.set("is_gallery", true);
+      o.set("g_cols", std::to_string(gallery_columns(b.figures)));
       data items{data::type::list};
       for (const FigureBlock& f : b.figures) {
         int w = 0, h = 0;

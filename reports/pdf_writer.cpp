@@ -1,7 +1,8 @@
 // PDF writer: the document laid out on A4 pages with QPainter on a QPdfWriter. Two passes of
 // the same layout code: the first only measures (page of every heading, page count), the
 // second paints, so the table of contents and "page n of N" are exact. Charts are drawn
-// straight into the PDF (vectors), rendered frames as images.
+// straight into the PDF (vectors), rendered frames as images. The outline (bookmarks) and
+// the contents page's links are added to the finished file (pdf_navigation.h).
 #include <QFontMetricsF>
 #include <QPageLayout>
 #include <QPageSize>
@@ -10,12 +11,14 @@
 #include <QAbstractTextDocumentLayout>
 #include <QTextDocument>
 #include <QTextOption>
+#include <cctype>
 #include <cmath>
 #include <map>
 #include <memory>
 #include <stdexcept>
 
 #include "figures.h"
+#include "pdf_navigation.h"
 #include "writers.h"
 
 namespace nf::report {
@@ -40,6 +43,22 @@ QFont font(double pt, bool bold = false, const char* family = kSans) {
 
 QString qs(const std::string& s) { return QString::fromStdString(s); }
 
+QString plain_title(const std::string& markup) {
+  // Headings carry only subscripts: show them inline (h_R -> hR).
+  std::string s;
+  for (size_t i = 0; i < markup.size(); ++i) {
+    if (markup[i] == '_' && i > 0 && std::isalpha(static_cast<unsigned char>(markup[i - 1])) && i + 1 < markup.size() &&
+        std::isalpha(static_cast<unsigned char>(markup[i + 1])))
+      continue;
+    if (markup.compare(i, 2, "**") == 0) {
+      ++i;
+      continue;
+    }
+    s += markup[i];
+  }
+  return qs(s);
+}
+
 // A block of rich text laid out for one width.
 struct TextBox {
   std::unique_ptr<QTextDocument> doc;
@@ -48,8 +67,10 @@ struct TextBox {
 
 class Layout {
  public:
-  Layout(QPdfWriter& w, QPainter* p, const Document& doc, std::map<std::string, int> pages, int total)
-      : w_(w), p_(p), doc_(doc), known_(std::move(pages)), total_(total) {
+  // pages, dests and total come from the measuring pass (empty and 0 in it).
+  Layout(QPdfWriter& w, QPainter* p, const Document& doc, std::map<std::string, int> pages,
+         std::map<std::string, PdfDest> dests, int total)
+      : w_(w), p_(p), doc_(doc), known_(std::move(pages)), dests_known_(std::move(dests)), total_(total) {
     W_ = w_.width();
     H_ = w_.height();
     x0_ = mm(18);
@@ -64,7 +85,9 @@ class Layout {
     for (const Section& s : doc_.sections) section(s);
   }
 
-  std::map<std::string, int> pages;  // section / heading id -> page
+  std::map<std::string, int> pages;      // section / heading id -> page
+  std::map<std::string, PdfDest> dests;  // section / heading id (and "contents") -> where it starts
+  std::vector<PdfLink> links;            // the contents entries (paint pass)
   int page = 0;
 
  private:
@@ -72,10 +95,13 @@ class Layout {
   QPainter* p_;
   const Document& doc_;
   std::map<std::string, int> known_;
+  std::map<std::string, PdfDest> dests_known_;
   int total_;
   double W_, H_, x0_, x1_, y0_, y1_, y_ = 0;
 
   static double mm(double v) { return v / 25.4 * kDpi; }
+  // Where id starts: this page, a little above the current line.
+  void mark(const std::string& id) { dests[id] = {page, std::max(0.0, y_ / kPt - 8)}; }
   double width() const { return x1_ - x0_; }
 
   TextBox text(const std::string& html, const QFont& f, double width, const QColor& col = kInk,
@@ -206,6 +232,7 @@ class Layout {
 
   void contents() {
     new_page();
+    mark("contents");
     TextBox h = text("Contents", font(15, true), width(), kAccent);
     draw(h, x0_, y_);
     y_ += h.h + 4 * kPt;
@@ -227,6 +254,9 @@ class Layout {
     const double num_w = 30 * kPt;
     auto it = known_.find(id);
     const QString pg = it != known_.end() ? QString::number(it->second) : QString("00");
+    // The whole line, number to page number, is the link.
+    if (p_ && dests_known_.count(id))
+      links.push_back({page, (x0_ + indent) / kPt, y_ / kPt, x1_ / kPt, (y_ + lh) / kPt, dests_known_.at(id)});
     if (p_) {
       p_->setFont(f);
       p_->setPen(kAccent);
@@ -247,22 +277,6 @@ class Layout {
     y_ += lh;
   }
 
-  static QString plain_title(const std::string& markup) {
-    // Headings carry only subscripts: show them inline (h_R -> hR).
-    std::string s;
-    for (size_t i = 0; i < markup.size(); ++i) {
-      if (markup[i] == '_' && i > 0 && std::isalpha(static_cast<unsigned char>(markup[i - 1])) &&
-          i + 1 < markup.size() && std::isalpha(static_cast<unsigned char>(markup[i + 1])))
-        continue;
-      if (markup.compare(i, 2, "**") == 0) {
-        ++i;
-        continue;
-      }
-      s += markup[i];
-    }
-    return qs(s);
-  }
-
   void rule(double width_du, const QColor& col) {
     if (p_) {
       p_->setPen(QPen(col, width_du));
@@ -275,6 +289,7 @@ class Layout {
   void section(const Section& s) {
     new_page();
     pages[s.id] = page;
+    mark(s.id);
     TextBox h = text("<span style=\"color:" + kAccent.name().toStdString() + "\">" + s.number + "</span>&nbsp;&nbsp;" +
                          markup_html(s.title),
                      font(15, true), width(), kAccent);
@@ -294,6 +309,7 @@ class Layout {
         y_ += 8 * kPt;
         ensure(h.h + 90 * kPt);  // no heading alone at the foot of a page
         pages[b.id] = page;
+        mark(b.id);
         draw(h, x0_, y_);
         y_ += h.h + 6 * kPt;
         break;
@@ -334,7 +350,7 @@ class Layout {
         break;
       }
       case Block::Kind::kCode:
-        code(b.text);
+        code(b.text, b.cls == "numbered");
         break;
       case Block::Kind::kTable:
         table(b.table);
@@ -355,42 +371,60 @@ class Layout {
     y_ += t.h + 7 * kPt;
   }
 
-  void code(const std::string& text_in) {
+  // Monospace text as written: long lines wrap at the column limit (numbered blocks number
+  // each line of the text, not each printed row), and a block cut by a page break says so on
+  // the next page.
+  void code(const std::string& text_in, bool numbered) {
     const QFont f = font(7, false, kMono);
     const QFontMetricsF fm(f, &w_);
     const double pad = 6 * kPt;
     const double lh = fm.lineSpacing();
-    const int cols = std::max(20, static_cast<int>((width() - 2 * pad) / fm.horizontalAdvance('M')));
-    std::vector<QString> lines;
-    const QString all = qs(text_in);
-    for (const QString& l : all.split('\n')) {
-      QString rest = l;
+    const QColor bg("#f6f8fa");
+    struct Row {
+      QString text;
+      int number = 0;  // 0: a wrapped continuation
+    };
+    std::vector<Row> rows;
+    const QStringList all = qs(text_in).split('\n');
+    const double gutter = numbered ? fm.horizontalAdvance(QString(QString::number(all.size()).size() + 1, '0')) : 0;
+    const int cols = std::max(20, static_cast<int>((width() - 2 * pad - gutter) / fm.horizontalAdvance('M')));
+    for (int n = 0; n < all.size(); ++n) {
+      QString rest = all[n];
       rest.replace('\t', "    ");
-      if (rest.isEmpty()) lines.push_back("");
-      while (!rest.isEmpty()) {
-        lines.push_back(rest.left(cols));
+      if (rest.isEmpty()) rows.push_back({"", n + 1});
+      for (bool first = true; !rest.isEmpty(); first = false) {
+        rows.push_back({rest.left(cols), first ? n + 1 : 0});
         rest = rest.mid(cols);
       }
     }
-    while (!lines.empty() && lines.back().trimmed().isEmpty()) lines.pop_back();
+    while (!rows.empty() && rows.back().text.trimmed().isEmpty()) rows.pop_back();
     ensure(lh * 3 + 2 * pad);
-    if (p_) p_->fillRect(QRectF(x0_, y_, width(), pad), QColor("#f6f8fa"));
+    if (p_) p_->fillRect(QRectF(x0_, y_, width(), pad), bg);
     y_ += pad;
-    for (const QString& l : lines) {
+    for (const Row& row : rows) {
       if (y_ + lh > y1_) {
         new_page();
-        if (p_) p_->fillRect(QRectF(x0_, y_, width(), pad), QColor("#f6f8fa"));
+        TextBox cont = text("<i>(continued)</i>", font(8), width(), kMuted);
+        draw(cont, x0_, y_);
+        y_ += cont.h + 3 * kPt;
+        if (p_) p_->fillRect(QRectF(x0_, y_, width(), pad), bg);
         y_ += pad;
       }
       if (p_) {
-        p_->fillRect(QRectF(x0_, y_, width(), lh), QColor("#f6f8fa"));
-        p_->setPen(kInk);
+        p_->fillRect(QRectF(x0_, y_, width(), lh), bg);
         p_->setFont(f);
-        p_->drawText(QPointF(x0_ + pad, y_ + fm.ascent()), l);
+        if (numbered) {
+          p_->setPen(kMuted);
+          const QString num = row.number > 0 ? QString::number(row.number) : QString::fromUtf8("\u21aa");
+          p_->drawText(QRectF(x0_ + pad, y_, gutter - fm.horizontalAdvance('0'), lh), Qt::AlignRight | Qt::AlignTop,
+                       num);
+        }
+        p_->setPen(kInk);
+        p_->drawText(QPointF(x0_ + pad + gutter, y_ + fm.ascent()), row.text);
       }
       y_ += lh;
     }
-    if (p_) p_->fillRect(QRectF(x0_, y_, width(), pad), QColor("#f6f8fa"));
+    if (p_) p_->fillRect(QRectF(x0_, y_, width(), pad), bg);
     y_ += pad + 8 * kPt;
   }
 
@@ -509,7 +543,7 @@ class Layout {
   }
 
   void gallery(const std::vector<FigureBlock>& figs) {
-    const int per_row = 3;
+    const int per_row = gallery_columns(figs);
     const double gap = 8 * kPt;
     const double w = (width() - gap * (per_row - 1)) / per_row;
     for (size_t i = 0; i < figs.size(); i += per_row) {
@@ -540,31 +574,58 @@ class Layout {
   }
 };
 
+// The bookmarks: the contents, then each section with its subsections, as numbered there.
+std::vector<PdfOutlineItem> outline(const Document& doc, const std::map<std::string, PdfDest>& dests) {
+  std::vector<PdfOutlineItem> out;
+  auto item = [&](const std::string& number, const std::string& title, const std::string& id) {
+    const auto it = dests.find(id);
+    if (it == dests.end()) throw std::runtime_error("PDF layout: no page for '" + id + "'");
+    return PdfOutlineItem{(number.empty() ? "" : number + "  ") + plain_title(title).toStdString(), it->second, {}};
+  };
+  out.push_back(item("", "Contents", "contents"));
+  for (const Section& s : doc.sections) {
+    PdfOutlineItem sec = item(s.number, s.title, s.id);
+    for (const Block& b : s.blocks)
+      if (b.kind == Block::Kind::kHeading) sec.kids.push_back(item(b.number, b.text, b.id));
+    out.push_back(std::move(sec));
+  }
+  return out;
+}
+
 }  // namespace
 
 int write_pdf(const Document& doc, const std::string& path) {
-  QPdfWriter writer(qs(path));
-  writer.setPageSize(QPageSize(QPageSize::A4));
-  writer.setPageOrientation(QPageLayout::Portrait);
-  writer.setPageMargins(QMarginsF(0, 0, 0, 0), QPageLayout::Millimeter);
-  writer.setResolution(kDpi);
-  writer.setTitle(qs(doc.short_title));
-  writer.setCreator("netfall");
-  // Pass 1: measure.
-  Layout measure(writer, nullptr, doc, {}, 0);
-  measure.run();
-  // Pass 2: paint with the page numbers known.
-  QPainter painter;
-  if (!painter.begin(&writer)) throw std::runtime_error(path + ": cannot write the PDF");
-  painter.setRenderHint(QPainter::Antialiasing);
-  painter.setRenderHint(QPainter::TextAntialiasing);
-  Layout paint(writer, &painter, doc, measure.pages, measure.page);
-  paint.run();
-  if (!painter.end()) throw std::runtime_error(path + ": cannot finish the PDF");
-  if (paint.page != measure.page)
-    throw std::runtime_error("PDF layout: the two passes disagree on the page count (" + std::to_string(measure.page) +
-                             " and " + std::to_string(paint.page) + ")");
-  return paint.page;
+  int pages = 0;
+  std::vector<PdfLink> links;
+  std::map<std::string, PdfDest> dests;
+  {
+    QPdfWriter writer(qs(path));
+    writer.setPageSize(QPageSize(QPageSize::A4));
+    writer.setPageOrientation(QPageLayout::Portrait);
+    writer.setPageMargins(QMarginsF(0, 0, 0, 0), QPageLayout::Millimeter);
+    writer.setResolution(kDpi);
+    writer.setTitle(qs(doc.short_title));
+    writer.setCreator("netfall");
+    // Pass 1: measure.
+    Layout measure(writer, nullptr, doc, {}, {}, 0);
+    measure.run();
+    // Pass 2: paint with the page numbers and link targets known.
+    QPainter painter;
+    if (!painter.begin(&writer)) throw std::runtime_error(path + ": cannot write the PDF");
+    painter.setRenderHint(QPainter::Antialiasing);
+    painter.setRenderHint(QPainter::TextAntialiasing);
+    Layout paint(writer, &painter, doc, measure.pages, measure.dests, measure.page);
+    paint.run();
+    if (!painter.end()) throw std::runtime_error(path + ": cannot finish the PDF");
+    if (paint.page != measure.page)
+      throw std::runtime_error("PDF layout: the two passes disagree on the page count (" +
+                               std::to_string(measure.page) + " and " + std::to_string(paint.page) + ")");
+    pages = paint.page;
+    links = std::move(paint.links);
+    dests = std::move(paint.dests);
+  }  // the writer closes the file
+  add_pdf_navigation(path, outline(doc, dests), links);
+  return pages;
 }
 
 }  // namespace nf::report

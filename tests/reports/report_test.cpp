@@ -12,13 +12,20 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <qpdf/QPDF.hh>
+#include <qpdf/QPDFAnnotationObjectHelper.hh>
+#include <qpdf/QPDFOutlineDocumentHelper.hh>
+#include <qpdf/QPDFPageDocumentHelper.hh>
+
 #include <QByteArray>
 #include <QImage>
 #include <QSet>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <regex>
 #include <sstream>
 #include <string>
@@ -26,6 +33,7 @@
 #include "document.h"
 #include "dossier.h"
 #include "etag27.h"
+#include "figures.h"
 #include "histories.h"
 #include "io/run_file.h"
 #include "measures/channel_filter.h"
@@ -884,4 +892,235 @@ TEST(Reports, RewritesInPlace) {
   const std::string before = slurp(res.html);
   EXPECT_THROW(nf::write_reports(f.path().string(), {}), std::runtime_error);
   EXPECT_EQ(slurp(res.html), before);
+}
+
+// ---- navigation, legends, key frames, Annex B ----
+
+namespace {
+
+// The entries of the contents page, in order: number, title (as the PDF prints it) and id.
+struct TocEntry {
+  std::string number, title, id;
+};
+std::vector<TocEntry> toc_of(const nf::report::Document& doc) {
+  std::vector<TocEntry> out;
+  for (const auto& s : doc.sections) {
+    out.push_back({s.number, s.title, s.id});
+    for (const auto& b : s.blocks)
+      if (b.kind == nf::report::Block::Kind::kHeading) out.push_back({b.number, b.text, b.id});
+  }
+  return out;
+}
+
+// "h_R" as the PDF prints it in the contents: "hR".
+std::string plain(std::string t) {
+  t = std::regex_replace(t, std::regex(R"(([A-Za-z])_([A-Za-z]))"), "$1$2");
+  return std::regex_replace(t, std::regex(R"(\*\*)"), "");
+}
+
+int page_index(QPDF& pdf, QPDFObjectHandle page) {
+  const auto pages = QPDFPageDocumentHelper(pdf).getAllPages();
+  for (size_t i = 0; i < pages.size(); ++i)
+    if (pages[i].getObjectHandle().getObjGen() == page.getObjGen()) return static_cast<int>(i) + 1;
+  return 0;
+}
+
+// Text of a page, or of a rectangle of it in points from its top-left corner (poppler).
+std::string pdf_text(const std::string& pdf, int page, double x = -1, double y = 0, double w = 0, double h = 0) {
+  std::string crop;
+  if (x >= 0) {
+    char buf[128];
+    std::snprintf(buf, sizeof buf, " -r 72 -x %d -y %d -W %d -H %d", int(x), int(y), int(std::ceil(w)),
+                  int(std::ceil(h)));
+    crop = buf;
+  }
+  std::string out;
+  EXPECT_EQ(
+      shell("pdftotext -f " + std::to_string(page) + " -l " + std::to_string(page) + crop + " '" + pdf + "' -", &out),
+      0);
+  // Ligatures as plain letters ("scene \ufb01le" -> "scene file").
+  for (const auto& [lig, letters] :
+       std::vector<std::pair<std::string, std::string>>{{"\ufb01", "fi"}, {"\ufb02", "fl"}})
+    for (size_t q = out.find(lig); q != std::string::npos; q = out.find(lig, q)) out.replace(q, lig.size(), letters);
+  return out;
+}
+
+}  // namespace
+
+// The outline has the contents and every section in order, each with its subsections, and
+// each points at the page where that heading is; every entry of the contents page is a link
+// to the page it prints.
+TEST(Reports, PdfBookmarksAndContentsLinks) {
+  if (!have("pdftotext")) GTEST_SKIP() << "poppler-utils not installed";
+  Folder f(runs().mini);
+  const nf::ReportResult res = nf::write_reports(f.path().string(), {});
+  const nf::report::Document doc = nf::report::make_document(nf::report::build_dossier(f.path().string(), {}));
+  const std::vector<TocEntry> toc = toc_of(doc);
+  ASSERT_GE(toc.size(), 10u);
+  QPDF pdf;
+  pdf.processFile(res.pdf.c_str());
+  EXPECT_EQ(pdf.getRoot().getKey("/PageMode").getName(), "/UseOutlines");
+
+  // Bookmarks.
+  QPDFOutlineDocumentHelper outline(pdf);
+  std::vector<QPDFOutlineObjectHelper> top = outline.getTopLevelOutlines();
+  ASSERT_EQ(top.size(), doc.sections.size() + 1);
+  EXPECT_EQ(top[0].getTitle(), "Contents");
+  EXPECT_EQ(page_index(pdf, top[0].getDestPage()), 2);
+  size_t k = 0;
+  std::map<std::string, int> page_of;  // id -> the page its bookmark opens
+  for (size_t i = 0; i < doc.sections.size(); ++i) {
+    QPDFOutlineObjectHelper& item = top[i + 1];
+    std::vector<QPDFOutlineObjectHelper> kids = item.getKids();
+    std::vector<QPDFOutlineObjectHelper> all = {item};
+    all.insert(all.end(), kids.begin(), kids.end());
+    size_t n_heading = 0;
+    for (const auto& b : doc.sections[i].blocks) n_heading += b.kind == nf::report::Block::Kind::kHeading;
+    ASSERT_EQ(kids.size(), n_heading) << doc.sections[i].title;
+    for (QPDFOutlineObjectHelper& o : all) {
+      const TocEntry& e = toc.at(k++);
+      EXPECT_EQ(o.getTitle(), e.number + "  " + plain(e.title));
+      const int page = page_index(pdf, o.getDestPage());
+      page_of[e.id] = page;
+      // The heading is on that page.
+      EXPECT_NE(pdf_text(res.pdf, page).find(plain(e.title)), std::string::npos) << e.title << " on page " << page;
+    }
+  }
+  EXPECT_EQ(k, toc.size());
+
+  // Links on the contents page, top to bottom: one per entry, over its line, to its page.
+  auto pages = QPDFPageDocumentHelper(pdf).getAllPages();
+  const double page_h = pages[1].getMediaBox().getArrayAsRectangle().ury;
+  std::vector<QPDFAnnotationObjectHelper> links = pages[1].getAnnotations("/Link");
+  ASSERT_EQ(links.size(), toc.size());
+  std::sort(links.begin(), links.end(), [](auto& a, auto& b) { return a.getRect().ury > b.getRect().ury; });
+  for (size_t i = 0; i < links.size(); ++i) {
+    const auto r = links[i].getRect();
+    QPDFObjectHandle dest = links[i].getObjectHandle().getKey("/Dest");
+    ASSERT_TRUE(dest.isArray());
+    const int target = page_index(pdf, dest.getArrayItem(0));
+    EXPECT_EQ(target, page_of[toc[i].id]) << toc[i].title;
+    const std::string under = pdf_text(res.pdf, 2, r.llx, page_h - r.ury, r.urx - r.llx, r.ury - r.lly);
+    EXPECT_NE(under.find(plain(toc[i].title)), std::string::npos) << under;
+    EXPECT_NE(under.find(std::to_string(target)), std::string::npos) << under;
+  }
+}
+
+// Every chart's legend lists every series it draws, once, in the order drawn.
+TEST(Figures, EveryLegendListsEverySeriesInOrder) {
+  for (const fs::path& run : {runs().mini, runs().net}) {
+    nf::report::ensure_qt();
+    const nf::report::Dossier d = nf::report::build_dossier(run.string(), {});
+    const nf::report::Document doc = nf::report::make_document(d);
+    int charts = 0;
+    for (const auto& s : doc.sections)
+      for (const auto& b : s.blocks)
+        for (const auto& fig : b.figures) {
+          if (!fig.draw) continue;
+          for (const nf::report::ChartLegend& l : nf::report::legends_of(fig.draw)) {
+            ++charts;
+            for (const std::string& name : l.drawn) EXPECT_FALSE(name.empty()) << fig.id << ": a series with no name";
+            EXPECT_EQ(l.listed, l.drawn) << run << ", " << fig.id;
+          }
+        }
+    EXPECT_GE(charts, 6) << run;  // elongation x2, forces, energy split, ledger, kinetic (and more)
+  }
+}
+
+// Rendered key frames are shown at the full text width (so the colour bar's numbers read at
+// 100 %): a 1280-pixel image over the 174 mm text width is about 187 pixels per inch.
+TEST(Reports, KeyFramesAreShownFullWidth) {
+  if (!have("pdfimages")) GTEST_SKIP() << "poppler-utils not installed";
+  Folder f(runs().mini);
+  const nf::report::Dossier d = nf::report::build_dossier(f.path().string(), {});
+  fs::create_directories(f.path() / "key_frames");
+  for (const auto& kf : d.launches.at(0).key_frames) {
+    QImage img(1280, 720, QImage::Format_RGB32);
+    img.fill(QColor(60, 90, 140));
+    char name[64];
+    std::snprintf(name, sizeof name, "frame_%05d.png", kf.frame);
+    ASSERT_TRUE(img.save(QString::fromStdString((f.path() / "key_frames" / name).string())));
+  }
+  const nf::ReportResult res = nf::write_reports(f.path().string(), {});
+  std::string list;
+  ASSERT_EQ(shell("pdfimages -list '" + res.pdf + "'", &list), 0);
+  int frames = 0;
+  std::istringstream in(list);
+  for (std::string line; std::getline(in, line);) {
+    std::istringstream row(line);
+    std::vector<std::string> c;
+    for (std::string w; row >> w;) c.push_back(w);
+    if (c.size() < 14 || c[3] != "1280" || c[4] != "720") continue;
+    ++frames;
+    EXPECT_LT(std::stod(c[12]), 200) << line;  // x-ppi
+  }
+  EXPECT_EQ(frames, static_cast<int>(d.launches.at(0).key_frames.size())) << list;
+  const std::string html = slurp(res.html);
+  EXPECT_NE(html.find("class=\"gallery gallery-1\""), std::string::npos);
+}
+
+namespace {
+// The lines of Annex B's numbered block in the HTML, unescaped.
+std::string annex_code(const std::string& html) {
+  const size_t at = html.find("<pre class=\"code numbered\">");
+  if (at == std::string::npos) return "";
+  const std::string pre = html.substr(at, html.find("</pre>", at) - at);
+  std::string out;
+  for (size_t p = pre.find("<span class=\"line\">"); p != std::string::npos;
+       p = pre.find("<span class=\"line\">", p + 1)) {
+    const size_t b = p + std::string("<span class=\"line\">").size();
+    std::string line = pre.substr(b, pre.find("</span>", b) - b);
+    for (const auto& [esc, c] : std::vector<std::pair<std::string, std::string>>{
+             {"&lt;", "<"}, {"&gt;", ">"}, {"&quot;", "\""}, {"&apos;", "'"}, {"&amp;", "&"}})
+      for (size_t q = line.find(esc); q != std::string::npos; q = line.find(esc, q + c.size()))
+        line.replace(q, esc.size(), c);
+    out += line;
+  }
+  return out;
+}
+}  // namespace
+
+// Annex B is the scene file as written (comments, the author's numbers), then the --set
+// changes in the order given; a run file without the file's text falls back to the scene
+// as run, and says so.
+TEST(Reports, AnnexBIsTheSceneFileAsWritten) {
+  const fs::path scene = fs::path(NETFALL_SOURCE_DIR) / "templates/scenes/cable_net_launch.toml";
+  std::string file = slurp(scene);
+  while (!file.empty() && (file.back() == '\n' || file.back() == ' ')) file.pop_back();
+  Folder f(runs().net);
+  const nf::ReportResult res = nf::write_reports(f.path().string(), {});
+  const std::string html = slurp(res.html);
+  EXPECT_EQ(annex_code(html), file + "\n");
+  EXPECT_EQ(html.find("1.0000000000000001e-05"), std::string::npos);
+  const size_t changes = html.find("Changes made with --set, in the order applied");
+  ASSERT_NE(changes, std::string::npos);
+  const size_t a = html.find("--set phase.2.duration=0.3", changes),
+               b = html.find("--set output.frame_rate=250", changes);
+  EXPECT_NE(a, std::string::npos);
+  EXPECT_NE(b, std::string::npos);
+  EXPECT_LT(a, b);
+  std::string text;
+  ASSERT_EQ(shell("pdftotext -layout '" + res.pdf + "' -", &text), 0);
+  EXPECT_NE(text.find("dt = 1e-5                    # [s]"), std::string::npos);
+  EXPECT_NE(text.find("# The cable_net scene as a procedure"), std::string::npos);
+  EXPECT_EQ(text.find("1.0000000000000001e-05"), std::string::npos);
+  EXPECT_NE(text.find("--set output.frame_rate=250"), std::string::npos);
+
+  // No --set: none.
+  Folder g(runs().mini);
+  const std::string plain_html = slurp(nf::write_reports(g.path().string(), {}).html);
+  EXPECT_EQ(annex_code(plain_html),
+            std::string(kMiniScene).substr(0, std::string(kMiniScene).find_last_not_of("\n ") + 1) + "\n");
+  EXPECT_NE(plain_html.find("Changes made with --set: none."), std::string::npos);
+
+  // A run file from before run.h5 kept the file's text: the scene as run, said to be so.
+  if (shell("/usr/bin/python3 -c 'import h5py'") != 0) GTEST_SKIP() << "python3-h5py not installed";
+  Folder h(runs().net);
+  ASSERT_EQ(shell("/usr/bin/python3 -c \"import h5py; f = h5py.File('" + (h.path() / "run.h5").string() +
+                  "', 'r+'); del f.attrs['scene_file_text']; del f.attrs['scene_overrides']\""),
+            0);
+  const std::string old_html = slurp(nf::write_reports(h.path().string(), {}).html);
+  EXPECT_NE(old_html.find("re-serialised from the parsed file"), std::string::npos);
+  EXPECT_NE(old_html.find("1.0000000000000001e-05"), std::string::npos);  // what the note warns of
+  EXPECT_EQ(old_html.find("Changes made with --set"), std::string::npos);
 }
