@@ -1124,3 +1124,24 @@ TEST(Reports, AnnexBIsTheSceneFileAsWritten) {
   EXPECT_NE(old_html.find("1.0000000000000001e-05"), std::string::npos);  // what the note warns of
   EXPECT_EQ(old_html.find("Changes made with --set"), std::string::npos);
 }
+
+// The HTML contents: one link per section and subsection, each to exactly one element.
+TEST(Reports, HtmlContentsLinksResolve) {
+  Folder f(runs().mini);
+  const nf::ReportResult res = nf::write_reports(f.path().string(), {});
+  const std::string html = slurp(res.html);
+  const nf::report::Document doc = nf::report::make_document(nf::report::build_dossier(f.path().string(), {}));
+  const std::string nav = html.substr(html.find("<nav"), html.find("</nav>") - html.find("<nav"));
+  std::vector<std::string> hrefs;
+  for (size_t p = nav.find("href=\"#"); p != std::string::npos; p = nav.find("href=\"#", p + 1))
+    hrefs.push_back(nav.substr(p + 7, nav.find('"', p + 7) - p - 7));
+  std::vector<std::string> ids;
+  for (const TocEntry& e : toc_of(doc)) ids.push_back(e.id);
+  EXPECT_EQ(hrefs, ids);
+  for (const std::string& id : ids) {
+    size_t n = 0;
+    for (size_t p = html.find("id=\"" + id + "\""); p != std::string::npos; p = html.find("id=\"" + id + "\"", p + 1))
+      ++n;
+    EXPECT_EQ(n, 1u) << id;
+  }
+}
