@@ -1,11 +1,12 @@
 #pragma once
 // run.h5's schema in one place: every path the writer, the reader and the XDMF index use,
 // with its shape, type and unit. viz/ and reports/ read run.h5 only through RunReader.
-// Root attributes: scene_text, scene_file_text, scene_path, program_version,
-// source_revision (strings), dt [s], frame_rate [Hz], force_rate [Hz] (float64),
-// format_version (int32, 1). Empty kinds keep their datasets with a zero dimension.
-// Strings are variable-length UTF-8; /frames/* and /sensors/{time,values} are chunked with
-// an unlimited first dimension (n_f frames, n_s sensor samples).
+// Root attributes: scene_text (as run), scene_file_text (the file as written),
+// scene_overrides (what changed it, one "--set key=value" or "erase key" per line),
+// scene_path, program_version, source_revision, run_id, scene_hash (strings), dt [s], frame_rate [Hz], force_rate [Hz]
+// (float64), format_version (int32, 1). Empty kinds keep their datasets with a zero dimension. Strings are
+// variable-length UTF-8; /frames/* and /sensors/{time,values} are chunked with an unlimited first dimension (n_f
+// frames, n_s sensor samples).
 
 namespace nf::h5 {
 

@@ -128,6 +128,7 @@ Model build_model(const SceneDoc& doc) {
   b.m.scene_path = doc.file();
   b.m.scene_text = doc.effective_text();
   b.m.scene_file_text = doc.text();
+  b.m.scene_changes = doc.changes();
 
   const scene::SolverOptions opt = scene::read_solver(root, b);
   for (const ComponentKind& k : component_kinds()) k.build(root, b);

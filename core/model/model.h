@@ -226,8 +226,9 @@ struct SensitivityCase {
 
 struct Model {
   // Scene provenance (stored in run.h5).
-  std::string scene_path, scene_text;  // scene_text: as run (changes included)
-  std::string scene_file_text;         // the file's own text
+  std::string scene_path, scene_text;      // scene_text: as run (changes included)
+  std::string scene_file_text;             // the file's own text
+  std::vector<std::string> scene_changes;  // what changed it: "--set key=value", "erase key"
 
   double dt = 1e-5;           // [s] time step
   double dt_critical = kInf;  // [s] estimated explicit stability limit

@@ -153,6 +153,8 @@ class SceneDoc {
 
   Table root(Diagnostics* diag) const;
   const std::string& text() const { return text_; }
+  // What changed the file's text, in order: "--set key=value" and "erase key".
+  const std::vector<std::string>& changes() const { return changes_; }
   // The scene as run: the file's text when nothing changed it, else the changed document
   // written out as TOML after a comment header listing the changes (comments are lost).
   std::string effective_text() const;
