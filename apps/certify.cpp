@@ -79,8 +79,8 @@ int cmd_recover(const std::string& dir) {
     const fs::path h5 = fs::path(dir) / "run.h5", sj = fs::path(dir) / "summary.json";
     if (!fs::exists(h5)) throw std::runtime_error(h5.string() + ": no run file to recover");
     const Recovered rec = recover_run_file(h5.string());
+    write_xdmf((fs::path(dir) / "run.xdmf").string(), h5.string());
     const RunReader r(h5.string());
-    write_xdmf((fs::path(dir) / "run.xdmf").string(), "run.h5", r);
     const bool summary = !fs::exists(sj);
     if (summary) {
       nlohmann::json j;

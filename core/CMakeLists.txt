@@ -21,6 +21,7 @@ add_library(netfall_core
   scene/reader.cpp
   scene/scene.cpp
   io/run_file.cpp
+  io/h5_util.cpp
   io/xdmf.cpp
   io/json_file.cpp
   io/run_folder.cpp

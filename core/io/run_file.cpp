@@ -15,6 +15,7 @@
 #include <chrono>
 
 #include <random>
+#include "io/h5_util.h"
 #include "io/run_schema.h"
 
 #include <hdf5.h>
@@ -30,6 +31,8 @@
 namespace nf {
 namespace {
 
+using namespace h5util;
+
 static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 arrays are read and written raw");
 
 constexpr int kFormatVersion = 1;
@@ -42,92 +45,6 @@ constexpr size_t kFrameChunkTarget = 8 << 10;  // [B] frame chunk aims at this s
 constexpr hsize_t kFrameChunkRowsMax = 256;
 constexpr size_t kChunkMax = 1 << 20;               // [B] no chunk larger than ~1 MiB
 constexpr size_t kPhaseName = 64, kPhaseType = 16;  // fixed string sizes incl. NUL
-
-// Owns one HDF5 identifier and closes it with the matching H5*close.
-class Id {
- public:
-  using Closer = herr_t (*)(hid_t);
-  Id() = default;
-  Id(hid_t id, Closer c) : id_(id), close_(c) {}
-  Id(Id&& o) noexcept : id_(std::exchange(o.id_, -1)), close_(o.close_) {}
-  Id& operator=(Id&& o) noexcept {
-    if (this != &o) {
-      reset();
-      id_ = std::exchange(o.id_, -1);
-      close_ = o.close_;
-    }
-    return *this;
-  }
-  ~Id() { reset(); }
-  void reset() {
-    if (id_ >= 0 && close_) close_(id_);
-    id_ = -1;
-  }
-  hid_t get() const { return id_; }
-  hid_t release() { return std::exchange(id_, -1); }
-  bool valid() const { return id_ >= 0; }
-
- private:
-  hid_t id_ = -1;
-  Closer close_ = nullptr;
-};
-
-// The innermost entry of HDF5's error stack ("file signature not found: ..."), then clears it.
-std::string hdf5_detail() {
-  struct Last {
-    std::string text;
-  } last;
-  auto walk = [](unsigned, const H5E_error2_t* e, void* data) -> herr_t {
-    auto* l = static_cast<Last*>(data);
-    char minor[256] = {0};
-    H5Eget_msg(e->min_num, nullptr, minor, sizeof minor);
-    l->text = std::string(minor);
-    if (e->desc && *e->desc) l->text += (l->text.empty() ? "" : ": ") + std::string(e->desc);
-    return 0;
-  };
-  H5Ewalk2(H5E_DEFAULT, H5E_WALK_DOWNWARD, walk, &last);
-  H5Eclear2(H5E_DEFAULT);
-  return last.text;
-}
-
-[[noreturn]] void fail(const std::string& file, const std::string& what) {
-  std::string detail = hdf5_detail();
-  throw std::runtime_error(file + ": " + what + (detail.empty() ? "" : " (HDF5: " + detail + ")"));
-}
-
-hid_t check(hid_t id, const std::string& file, const std::string& what) {
-  if (id < 0) fail(file, what);
-  return id;
-}
-void check_status(herr_t st, const std::string& file, const std::string& what) {
-  if (st < 0) fail(file, what);
-}
-// Hot-path forms: the message is built only on failure, so a good call never allocates.
-hid_t check(hid_t id, const std::string& file, const char* what, const std::string& obj) {
-  if (id < 0) fail(file, std::string(what) + " " + obj);
-  return id;
-}
-void check_status(herr_t st, const std::string& file, const char* what, const std::string& obj) {
-  if (st < 0) fail(file, std::string(what) + " " + obj);
-}
-
-// Switch off HDF5's automatic stack printing: we report errors ourselves.
-void silence_hdf5() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
-
-Id vl_string_type() {
-  Id t(H5Tcopy(H5T_C_S1), H5Tclose);
-  H5Tset_size(t.get(), H5T_VARIABLE);
-  H5Tset_cset(t.get(), H5T_CSET_UTF8);
-  return t;
-}
-
-Id fixed_string_type(size_t n) {
-  Id t(H5Tcopy(H5T_C_S1), H5Tclose);
-  H5Tset_size(t.get(), n);
-  H5Tset_strpad(t.get(), H5T_STR_NULLTERM);
-  H5Tset_cset(t.get(), H5T_CSET_UTF8);
-  return t;
-}
 
 // One row of the phase table as it sits in memory (and, packed the same, in the file).
 struct PhaseRow {
@@ -147,69 +64,6 @@ Id phase_type() {
   H5Tinsert(t.get(), "t_end", HOFFSET(PhaseRow, t_end), H5T_NATIVE_DOUBLE);
   H5Tinsert(t.get(), "steps", HOFFSET(PhaseRow, steps), H5T_NATIVE_INT64);
   return t;
-}
-
-// ---- writing helpers (only before SWMR starts) ----
-
-void write_attr_string(hid_t obj, const std::string& file, const std::string& name, const std::string& value) {
-  Id type = vl_string_type();
-  Id space(H5Screate(H5S_SCALAR), H5Sclose);
-  Id a(check(H5Acreate2(obj, name.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT), file,
-             "cannot create attribute " + name),
-       H5Aclose);
-  const char* p = value.c_str();
-  check_status(H5Awrite(a.get(), type.get(), &p), file, "cannot write attribute " + name);
-}
-
-void write_attr_double(hid_t obj, const std::string& file, const std::string& name, double value) {
-  Id space(H5Screate(H5S_SCALAR), H5Sclose);
-  Id a(check(H5Acreate2(obj, name.c_str(), H5T_IEEE_F64LE, space.get(), H5P_DEFAULT, H5P_DEFAULT), file,
-             "cannot create attribute " + name),
-       H5Aclose);
-  check_status(H5Awrite(a.get(), H5T_NATIVE_DOUBLE, &value), file, "cannot write attribute " + name);
-}
-
-void write_attr_int(hid_t obj, const std::string& file, const std::string& name, int value) {
-  Id space(H5Screate(H5S_SCALAR), H5Sclose);
-  Id a(check(H5Acreate2(obj, name.c_str(), H5T_STD_I32LE, space.get(), H5P_DEFAULT, H5P_DEFAULT), file,
-             "cannot create attribute " + name),
-       H5Aclose);
-  check_status(H5Awrite(a.get(), H5T_NATIVE_INT, &value), file, "cannot write attribute " + name);
-}
-
-// Fixed-size dataset of any rank (a zero dimension gives an empty dataset).
-void write_array(hid_t loc, const std::string& file, const std::string& name, std::vector<hsize_t> dims,
-                 hid_t file_type, hid_t mem_type, const void* data) {
-  Id space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose);
-  Id d(check(H5Dcreate2(loc, name.c_str(), file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), file,
-             "cannot create dataset " + name),
-       H5Dclose);
-  hsize_t n = 1;
-  for (hsize_t x : dims) n *= x;
-  if (n > 0)
-    check_status(H5Dwrite(d.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), file,
-                 "cannot write dataset " + name);
-}
-
-void write_strings(hid_t loc, const std::string& file, const std::string& name, const std::vector<std::string>& v) {
-  std::vector<const char*> p(v.size());
-  for (size_t i = 0; i < v.size(); ++i) p[i] = v[i].c_str();
-  Id type = vl_string_type();
-  write_array(loc, file, name, {v.size()}, type.get(), type.get(), p.data());
-}
-
-void write_ints(hid_t loc, const std::string& file, const std::string& name, const std::vector<int>& v) {
-  write_array(loc, file, name, {v.size()}, H5T_STD_I32LE, H5T_NATIVE_INT, v.data());
-}
-
-void write_doubles(hid_t loc, const std::string& file, const std::string& name, const std::vector<double>& v) {
-  write_array(loc, file, name, {v.size()}, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, v.data());
-}
-
-Id make_group(hid_t loc, const std::string& file, const std::string& name) {
-  return Id(
-      check(H5Gcreate2(loc, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), file, "cannot create group " + name),
-      H5Gclose);
 }
 
 // A dataset that grows along its first dimension, one block of rows at a time.
@@ -410,6 +264,9 @@ RunWriter::RunWriter(const std::string& path, const Model& m, const std::string&
   // Provenance.
   write_attr_string(root, f, "scene_text", m.scene_text);
   write_attr_string(root, f, "scene_file_text", m.scene_file_text);
+  std::string changes;
+  for (const std::string& c : m.scene_changes) changes += c + "\n";
+  write_attr_string(root, f, "scene_overrides", changes);
   write_attr_string(root, f, "scene_path", m.scene_path);
   write_attr_string(root, f, "program_version", version);
   write_attr_string(root, f, "source_revision", revision);
@@ -1125,6 +982,11 @@ std::vector<std::array<int, 2>> RunReader::segments() const {
   std::vector<std::array<int, 2>> out(flat.size() / 2);
   for (size_t i = 0; i < out.size(); ++i) out[i] = {flat[2 * i], flat[2 * i + 1]};
   return out;
+}
+
+std::vector<int> RunReader::segment_group() const {
+  if (!path_exists(p_->file.get(), h5::kTopologySegmentGroup)) return {};
+  return p_->read_all<int>(h5::kTopologySegmentGroup, H5T_NATIVE_INT);
 }
 
 std::vector<std::string> RunReader::segment_kind_names() const {

@@ -129,6 +129,9 @@ class RunReader {
   std::vector<std::string> segment_kind_names() const;
   // Each segment's kind by name (segment_kind through segment_kind_names).
   std::vector<std::string> segment_kind_name() const;
+  // Each segment's element within its kind (bar, segment, ring, device); empty in files
+  // written before it was stored.
+  std::vector<int> segment_group() const;
   void segment_force(int k, std::vector<float>& out) const;
   // Posts: (head node, base node) and outer diameter [m].
   std::vector<std::array<int, 2>> post_nodes() const;

@@ -526,7 +526,7 @@ RunResult run(const Model& m, const RunOptions& opt) {
   if (out) {
     out->flush();
     out->close();
-    write_xdmf((dir / "run.xdmf").string(), "run.h5", RunReader((dir / "run.h5").string()));
+    write_xdmf((dir / "run.xdmf").string(), (dir / "run.h5").string());
     write_json_atomic((dir / "summary.json").string(), r.summary);
   }
   return r;

@@ -289,12 +289,30 @@ TEST_F(IoTest, ModelWithoutBarsBodiesOrSensors) {
   EXPECT_TRUE(r.body_orientation(3).empty());
   EXPECT_EQ(r.phases().size(), 5u);
   EXPECT_EQ(r.dataset_shape("/frames/bar_tension"), (std::vector<int64_t>{5, 0}));
+}
 
-  write_xdmf(file("run.xdmf"), "run.h5", r);
+TEST_F(IoTest, XdmfOfNodesWithoutElementsShowsThemAsVertices) {
+  Model m;
+  m.nodes.mass = {1, 2};
+  m.nodes.x0 = {Vec3(0, 0, 0), Vec3(1, 0, 0)};
+  m.nodes.name = {"a", "b"};
+  const std::string path = file("run.h5");
+  {
+    RunWriter w(path, m, "v", "r");
+    State s = sized_state(m);
+    for (int k = 0; k < 3; ++k) {
+      fill_frame(s, k);
+      w.append_frame(s);
+    }
+  }
+  write_xdmf(file("run.xdmf"), path);
+  const RunReader r(path);
+  EXPECT_EQ(r.dataset_shape("/xdmf/topology"), (std::vector<int64_t>{4}));  // 1 a, 1 b
+  EXPECT_EQ(r.dataset_shape("/xdmf/points/2"), (std::vector<int64_t>{2, 3}));
   std::ifstream in(file("run.xdmf"));
   std::stringstream ss;
   ss << in.rdbuf();
-  EXPECT_NE(ss.str().find("Polyvertex"), std::string::npos);
+  EXPECT_NE(ss.str().find("0 = node"), std::string::npos);
 }
 
 TEST_F(IoTest, EmptyModelDoesNotCrash) {
@@ -307,12 +325,15 @@ TEST_F(IoTest, EmptyModelDoesNotCrash) {
     w.append_frame(s);
     w.flush();
   }
-  RunReader r(path);
-  EXPECT_EQ(r.n_frames(), 2);
-  EXPECT_EQ(r.n_nodes(), 0);
-  EXPECT_TRUE(r.positions(1).empty());
-  EXPECT_TRUE(r.node_names().empty());
-  write_xdmf(file("run.xdmf"), "run.h5", r);
+  {
+    RunReader r(path);
+    EXPECT_EQ(r.n_frames(), 2);
+    EXPECT_EQ(r.n_nodes(), 0);
+    EXPECT_TRUE(r.positions(1).empty());
+    EXPECT_TRUE(r.node_names().empty());
+  }
+  write_xdmf(file("run.xdmf"), path);
+  EXPECT_TRUE(fs::exists(file("run.xdmf")));
 }
 
 TEST_F(IoTest, PhaseTableRoundTrip) {
@@ -347,9 +368,17 @@ TEST_F(IoTest, PhaseTableRoundTrip) {
 // (/topology/phase_names), and the rows' own cut stops at a character boundary.
 TEST_F(IoTest, LongUtf8PhaseNamesKeptWhole) {
   Model m = small_model();
-  std::string base = "d\xc3\xa9" "chargement apr\xc3\xa8" "s l'impact \xe2\x80\x94 ";
+  std::string base =
+      "d\xc3\xa9"
+      "chargement apr\xc3\xa8"
+      "s l'impact \xe2\x80\x94 ";
   while (base.size() < 62) base += "\xc3\xa9";  // two-byte characters across byte 63
-  const std::string a = base + "\xc3\xa9" " premier", b = base + "\xc3\xa9" " second";
+  const std::string a = base +
+                        "\xc3\xa9"
+                        " premier",
+                    b = base +
+                        "\xc3\xa9"
+                        " second";
   Phase p1, p2;
   p1.name = a;
   p2.name = b;
@@ -504,9 +533,6 @@ TEST_F(IoTest, SurvivesSigkill) {
   // Sensor rows go out with each frame, so at least 20 per reported frame survive.
   ASSERT_GE(r.n_sensor_samples(), 20 * count);
   EXPECT_EQ(r.sensor_series(1)[20 * 19 + 7], sensor_value(20 * 19 + 7, 1));
-  // The killed run's folder still gets its XDMF index.
-  write_xdmf(file("run.xdmf"), "run.h5", r);
-  EXPECT_TRUE(fs::exists(file("run.xdmf")));
 }
 
 int count_of(const std::string& text, const std::string& what) {
@@ -515,7 +541,21 @@ int count_of(const std::string& text, const std::string& what) {
   return n;
 }
 
-TEST_F(IoTest, XdmfIndexesEveryFrame) {
+// A whole dataset of run.h5 as doubles (any type HDF5 converts), read as a tool would.
+std::vector<double> read_dataset(const std::string& path, const std::string& name) {
+  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  const hid_t d = H5Dopen2(f, name.c_str(), H5P_DEFAULT);
+  const hid_t sp = H5Dget_space(d);
+  std::vector<double> v(static_cast<size_t>(H5Sget_simple_extent_npoints(sp)));
+  const herr_t st = v.empty() ? 0 : H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+  H5Sclose(sp);
+  H5Dclose(d);
+  H5Fclose(f);
+  if (st < 0) ADD_FAILURE() << "cannot read " << name;
+  return v;
+}
+
+TEST_F(IoTest, XdmfIndexesEveryFrameAsWholeDatasets) {
   const Model m = small_model();
   const std::string path = file("run.h5");
   const int nf = 12;
@@ -527,9 +567,9 @@ TEST_F(IoTest, XdmfIndexesEveryFrame) {
       w.append_frame(s);
     }
   }
-  RunReader r(path);
   const std::string xdmf = file("run.xdmf");
-  write_xdmf(xdmf, "run.h5", r);
+  write_xdmf(xdmf, path);
+  write_xdmf(xdmf, path);  // a second index replaces the first's views
   std::ifstream in(xdmf);
   std::stringstream ss;
   ss << in.rdbuf();
@@ -539,16 +579,51 @@ TEST_F(IoTest, XdmfIndexesEveryFrame) {
   EXPECT_EQ(count_of(t, "</Grid>"), nf + 1);
   EXPECT_EQ(count_of(t, "<Time "), nf);
   EXPECT_EQ(count_of(t, "CollectionType=\"Temporal\""), 1);
-  EXPECT_EQ(count_of(t, "TopologyType=\"Polyline\""), nf);
-  EXPECT_EQ(count_of(t, "<Attribute Name=\"tension\""), nf);
+  EXPECT_EQ(count_of(t, "TopologyType=\"Mixed\""), nf);
+  for (const char* a : {"force [N]", "element_kind", "element", "position [m]"})
+    EXPECT_EQ(count_of(t, std::string("<Attribute Name=\"") + a + "\""), nf) << a;
   EXPECT_EQ(count_of(t, "<DataItem"), count_of(t, "</DataItem>"));
   EXPECT_EQ(count_of(t, "<"), count_of(t, ">"));
-  EXPECT_EQ(count_of(t, "run.h5:/frames/positions"), nf);
+  EXPECT_EQ(count_of(t, "HyperSlab"), 0);  // meshio reads whole datasets only
+  EXPECT_EQ(count_of(t, "run.h5:/xdmf/points/11<"), 2);
   EXPECT_EQ(count_of(t, dir_.string()), 0);  // relative: the folder can move
-  EXPECT_NE(t.find("Dimensions=\"12 4 3\""), std::string::npos);
-  EXPECT_NE(t.find(">11 0 0 1 1 1 1 4 3<"), std::string::npos);  // last frame's hyperslab
+  EXPECT_NE(t.find("0 = cable"), std::string::npos);
   EXPECT_NE(t.find("</Xdmf>"), std::string::npos);
-  // Nothing but the target is left in the folder (the temporary file was renamed).
+
+  // Frame 11's points: the 4 nodes as stored, then the blocks' vertices in the world.
+  const RunReader r(path);
+  const std::vector<double> p = read_dataset(path, "/xdmf/points/11");
+  const int n_sphere = 2 + 7 * 16;  // poles + 7 rings of 16
+  ASSERT_EQ(p.size(), 3u * (4 + n_sphere + 4));
+  const std::vector<Vec3> x = r.positions(11), bx = r.body_position(11);
+  const std::vector<Quat> bq = r.body_orientation(11);
+  for (int i = 0; i < 4; ++i)
+    for (int d = 0; d < 3; ++d) EXPECT_EQ(p[3 * i + d], x[i][d]);
+  const int tet0 = 4 + n_sphere;  // the tetrahedron's vertex 3 is (0, 0, 1) in its body frame
+  const Vec3 v3 = bx[1] + bq[1] * Vec3(0, 0, 1);
+  for (int d = 0; d < 3; ++d) EXPECT_NEAR(p[3 * (tet0 + 3) + d], v3[d], 1e-12);
+  const Vec3 pole = bx[0] + bq[0] * Vec3(0, 0, 0.4);  // the sphere's first vertex: its north pole
+  for (int d = 0; d < 3; ++d) EXPECT_NEAR(p[3 * 4 + d], pole[d], 1e-12);
+
+  // Forces: the bars' stored values, then NaN for the block faces; the kinds per cell.
+  const std::vector<double> force = read_dataset(path, "/xdmf/force/11");
+  const std::vector<double> kind = read_dataset(path, "/xdmf/element_kind");
+  const int n_tri = 2 * 16 * 7 + 4;  // sphere: 2 per quad band + the caps; tetrahedron: 4
+  ASSERT_EQ(force.size(), 3u + n_tri);
+  ASSERT_EQ(kind.size(), force.size());
+  // This hand-made model has no contact segments: the index falls back to the cable bars.
+  ASSERT_EQ(r.n_segments(), 0);
+  const std::vector<float> seg = r.bar_tension(11);
+  ASSERT_EQ(seg.size(), 3u);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(force[i], seg[i]);
+    EXPECT_EQ(kind[i], 0);
+  }
+  for (size_t i = 3; i < force.size(); ++i) {
+    EXPECT_TRUE(std::isnan(force[i])) << i;
+    EXPECT_EQ(kind[i], 1) << i;  // "block"
+  }
+  // Nothing but the targets is left in the folder (the temporary file was renamed).
   int files = 0;
   for (const auto& e : fs::directory_iterator(dir_)) files += e.is_regular_file();
   EXPECT_EQ(files, 2);
