@@ -43,3 +43,8 @@ if(NETFALL_BENCH)
     endforeach()
   endif()
 endif()
+
+# run.xdmf in the tools users open it with: meshio and ParaView's XDMF readers (pvbatch).
+add_test(NAME Readers.XdmfInMeshioAndParaView
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/readers/xdmf_readers_test.py $<TARGET_FILE:netfall> ${CMAKE_SOURCE_DIR})
+set_tests_properties(Readers.XdmfInMeshioAndParaView PROPERTIES LABELS readers TIMEOUT 900)
