@@ -156,6 +156,7 @@ struct RunWriter::Impl {
   Id file;
   Extendible time, phase, positions, tension, body_pos, body_q;  // /frames
   Extendible seg_force;                                          // /frames/segment_force
+  Extendible dev_elong, anchor_reac, energy;                     // /frames: devices, anchors, ledger
   Extendible s_time, s_values;                                   // /sensors
   Extendible phases;
   Id phase_mem_type;
@@ -164,7 +165,9 @@ struct RunWriter::Impl {
   // (n_seg_kind) each segment kind's force of an element [N] (ComponentKind::segment_force)
   std::vector<double (*)(const Model&, const State&, int)> seg_force_of;
   const Model* model = nullptr;
-  std::vector<float> seg_buf;  // (n_seg) [N]
+  std::vector<float> seg_buf;   // (n_seg) [N]
+  std::vector<float> dev_buf;   // (n_dev) [m]
+  std::vector<float> reac_buf;  // (n_anchor * 3) [N]
   // Reusable buffers, sized once.
   std::vector<float> tension_buf;  // (n_bar) [N]
   std::vector<double> quat_buf;    // (n_body * 4) w, x, y, z
@@ -172,7 +175,8 @@ struct RunWriter::Impl {
   std::vector<double> sensor_v;    // (kSensorBlock * n_sensor) [N]
   hsize_t sensor_rows = 0;         // buffered rows
 
-  Extendible* frame_sets[7] = {&positions, &tension, &seg_force, &body_pos, &body_q, &phase, &time};
+  Extendible* frame_sets[10] = {&positions, &tension,  &seg_force, &dev_elong, &anchor_reac,
+                                &energy,    &body_pos, &body_q,    &phase,     &time};
 
   void require_open() const {
     if (!file.valid()) throw std::runtime_error(path + ": run file is already closed");
@@ -240,6 +244,55 @@ std::string new_run_id() {
   std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(id));
   return buf;
 }
+
+namespace {
+
+// The ledger's terms in /frames/energy's columns (State::energy, Ledger).
+constexpr hsize_t kEnergyTerms = 10;
+const char* const kEnergyTermNames[kEnergyTerms] = {
+    "kinetic_J",  "gravitational_J", "elastic_J",     "damping_J", "contact_damping_J",
+    "friction_J", "brakes_J",        "net_plastic_J", "sliding_J", "external_J"};
+
+void write_pairs(hid_t root, const std::string& f, const char* name, const std::vector<int>& a,
+                 const std::vector<int>& b) {
+  std::vector<int> flat;
+  for (size_t i = 0; i < a.size(); ++i) flat.insert(flat.end(), {a[i], b[i]});
+  write_array(root, f, name, {a.size(), 2}, H5T_STD_I32LE, H5T_NATIVE_INT, flat.empty() ? nullptr : flat.data());
+}
+
+// Names of the elements the frames' columns belong to: devices, clips, sliding cables.
+void write_element_names(hid_t root, const std::string& f, const Model& m) {
+  const Dissipators& d = m.dissipators;
+  std::vector<std::string> dn(d.name), cn(m.clips.name), sn(m.sliding.name);
+  dn.resize(d.size());
+  cn.resize(m.clips.size());
+  write_strings(root, f, h5::kTopologyDissipatorNames, dn);
+  write_pairs(root, f, h5::kTopologyDissipatorNodes, d.n0, d.n1);
+  write_doubles(root, f, h5::kTopologyDissipatorRestLength, d.rest_len);
+  write_strings(root, f, h5::kTopologyClipNames, cn);
+  write_pairs(root, f, h5::kTopologyClipNodes, m.clips.n0, m.clips.n1);
+  write_strings(root, f, h5::kTopologySlidingCableNames, sn);
+  write_strings(root, f, h5::kTopologyEnergyTerms,
+                std::vector<std::string>(kEnergyTermNames, kEnergyTermNames + kEnergyTerms));
+}
+
+// Every dataset's "units" attribute (run_schema.h's kUnits; the bodies' own datasets).
+void write_units(hid_t root, const std::string& f, int n_body) {
+  auto put = [&](const std::string& path, const char* units) {
+    if (H5Lexists(root, path.c_str(), H5P_DEFAULT) <= 0) return;
+    Id d(check(H5Oopen(root, path.c_str(), H5P_DEFAULT), f, "cannot open " + path), H5Oclose);
+    write_attr_string(d.get(), f, "units", units);
+  };
+  for (const h5::DatasetUnit& u : h5::kUnits) put(u.path, u.units);
+  for (int i = 0; i < n_body; ++i) {
+    const std::string b = std::string(h5::kBodies) + "/" + std::to_string(i);
+    put(b + "/vertices", "m");
+    put(b + "/faces", "-");
+    put(b + "/face_offsets", "-");
+  }
+}
+
+}  // namespace
 
 RunWriter::RunWriter(const std::string& path, const Model& m, const std::string& version, const std::string& revision,
                      const std::string& run_id)
@@ -351,6 +404,7 @@ RunWriter::RunWriter(const std::string& path, const Model& m, const std::string&
     std::vector<std::string> anchor_names(m.anchors.name);
     anchor_names.resize(m.anchors.node.size());
     write_strings(root, f, h5::kTopologyAnchorNames, anchor_names);
+    write_element_names(root, f, m);
   }
 
   // Body shapes, for rendering.
@@ -399,8 +453,17 @@ RunWriter::RunWriter(const std::string& path, const Model& m, const std::string&
     const auto nsg = static_cast<hsize_t>(w.n_seg);
     w.seg_force = make_extendible(root, f, h5::kFramesSegmentForce, H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, {nsg},
                                   rows_for(nsg * 4), 1);
+    const auto ndev = static_cast<hsize_t>(m.dissipators.size()), nanc = static_cast<hsize_t>(m.anchors.size());
+    w.dev_elong = make_extendible(root, f, h5::kFramesDissipatorElongation, H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, {ndev},
+                                  rows_for(ndev * 4), 1);
+    w.anchor_reac = make_extendible(root, f, h5::kFramesAnchorReaction, H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, {nanc, 3},
+                                    rows_for(nanc * 12), 1);
+    w.energy = make_extendible(root, f, h5::kFramesEnergy, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {kEnergyTerms},
+                               rows_for(kEnergyTerms * 8), 1);
     w.tension_buf.assign(nb, 0.0f);
     w.quat_buf.assign(4 * nbody, 0.0);
+    w.dev_buf.assign(ndev, 0.0f);
+    w.reac_buf.assign(3 * nanc, 0.0f);
   }
 
   // Sensors: names now, series buffered in blocks.
@@ -434,6 +497,7 @@ RunWriter::RunWriter(const std::string& path, const Model& m, const std::string&
   w.phase_mem_type = phase_type();
   w.phases = make_extendible(root, f, h5::kPhases, w.phase_mem_type.get(), w.phase_mem_type.get(), {}, 16, 1);
 
+  write_units(root, f, w.n_body);
   check_status(H5Fstart_swmr_write(root), f, "cannot start SWMR writing");
 }
 
@@ -473,7 +537,19 @@ void RunWriter::append_frame(const State& s) {
     w.quat_buf[4 * i + 2] = q.y();
     w.quat_buf[4 * i + 3] = q.z();
   }
+  const Model& m = *w.model;
+  const Dissipators& dev = m.dissipators;
+  for (int d = 0; d < dev.size(); ++d)
+    w.dev_buf[d] = static_cast<float>((s.x[dev.n1[d]] - s.x[dev.n0[d]]).norm() - dev.rest_len[d]);
+  for (int a = 0; a < m.anchors.size() && a < static_cast<int>(s.reaction.size()); ++a)
+    for (int k = 0; k < 3; ++k) w.reac_buf[3 * a + k] = static_cast<float>(s.reaction[a][k]);
+  const double ledger[kEnergyTerms] = {
+      s.energy.kinetic,  s.energy.gravitational, s.energy.elastic,     s.energy.damping, s.energy.contact_damping,
+      s.energy.friction, s.energy.brakes,        s.energy.net_plastic, s.energy.sliding, s.energy.external};
   const int phase = s.phase;
+  append_rows(w.dev_elong, w.path, w.dev_buf.data(), 1);
+  append_rows(w.anchor_reac, w.path, w.reac_buf.data(), 1);
+  append_rows(w.energy, w.path, ledger, 1);
   append_rows(w.positions, w.path, w.n_node ? s.x[0].data() : nullptr, 1);
   append_rows(w.tension, w.path, w.tension_buf.data(), 1);
   append_rows(w.seg_force, w.path, w.seg_buf.data(), 1);
@@ -949,6 +1025,26 @@ std::vector<PhaseRecord> RunReader::phases() const {
                    std::string(row.type, strnlen(row.type, kPhaseType)), row.t_start, row.t_end, row.steps});
   }
   return out;
+}
+
+std::vector<double> RunReader::doubles(const std::string& dataset) const {
+  Impl& r = *p_;
+  if (!path_exists(r.file.get(), dataset)) return {};
+  Id d = r.open(dataset, true);
+  const bool frames = dataset.rfind(std::string(h5::kFrames) + "/", 0) == 0;
+  return r.read_rows<double>(d, dataset, H5T_NATIVE_DOUBLE, frames ? static_cast<hsize_t>(r.n_frames) : ~hsize_t(0));
+}
+
+std::vector<std::string> RunReader::strings(const std::string& dataset) const {
+  return p_->read_strings(p_->file.get(), dataset);
+}
+
+std::string RunReader::units(const std::string& dataset) const {
+  Impl& r = *p_;
+  if (!path_exists(r.file.get(), dataset)) return "";
+  Id o(check(H5Oopen(r.file.get(), dataset.c_str(), H5P_DEFAULT), r.path, "cannot open " + dataset), H5Oclose);
+  if (H5Aexists(o.get(), "units") <= 0) return "";
+  return r.read_attr_string(o.get(), "units");
 }
 
 bool RunReader::has_attr(const std::string& name) const {

@@ -153,6 +153,14 @@ class RunReader {
 
   std::vector<PhaseRecord> phases() const;
 
+  // Any dataset, whole, as doubles (a numeric one; /frames/* up to n_frames() rows) or as
+  // strings; empty when absent. For the datasets without an accessor of their own
+  // (/frames/dissipator_elongation, /frames/anchor_reaction, /frames/energy, names).
+  std::vector<double> doubles(const std::string& dataset) const;
+  std::vector<std::string> strings(const std::string& dataset) const;
+  // A dataset's "units" attribute ("" when it has none).
+  std::string units(const std::string& dataset) const;
+
   bool has_attr(const std::string& name) const;
   std::string attr(const std::string& name) const;    // root string attribute
   double attr_double(const std::string& name) const;  // root numeric attribute

@@ -54,9 +54,76 @@ inline constexpr const char* kSensorsTargets = "/sensors/targets";  // (n_sensor
 inline constexpr const char* kSensorsQuantities = "/sensors/quantities";  // (n_sensor) string: the quantity, in words
 inline constexpr const char* kSensorsTime = "/sensors/time";              // (n_s) f64 [s]: sample times
 inline constexpr const char* kSensorsValues = "/sensors/values";          // (n_s, n_sensor) f64 [N]: sampled values
+inline constexpr const char* kTopologyDissipatorNames =
+    "/topology/dissipator_names";  // (n_dev) string: energy dissipating devices' names
+inline constexpr const char* kTopologyDissipatorNodes =
+    "/topology/dissipator_nodes";  // (n_dev, 2) i32: each device's end nodes
+inline constexpr const char* kTopologyDissipatorRestLength =
+    "/topology/dissipator_rest_length";  // (n_dev) f64 [m]: each device's unstretched length
+inline constexpr const char* kTopologyClipNames = "/topology/clip_names";  // (n_clip) string: clips' names
+inline constexpr const char* kTopologyClipNodes = "/topology/clip_nodes";  // (n_clip, 2) i32: net node, cable node
+inline constexpr const char* kTopologySlidingCableNames =
+    "/topology/sliding_cable_names";  // (n_sliding) string: sliding cables' names
+inline constexpr const char* kTopologyEnergyTerms =
+    "/topology/energy_terms";  // (n_term) string: the ledger's terms, the columns of /frames/energy
+inline constexpr const char* kFramesDissipatorElongation =
+    "/frames/dissipator_elongation";  // (n_f, n_dev) f32 [m]: each device's elongation L - L0
+inline constexpr const char* kFramesAnchorReaction =
+    "/frames/anchor_reaction";  // (n_f, n_anchor, 3) f32 [N]: each anchor's reaction on the barrier
+inline constexpr const char* kFramesEnergy =
+    "/frames/energy";  // (n_f, n_term) f64 [J]: the energy ledger at each frame (terms in /topology/energy_terms)
 inline constexpr const char* kTopologyPhaseNames =
     "/topology/phase_names";  // (n_phase) string: every phase's full name (UTF-8); row k of /phases is phase k
 inline constexpr const char* kPhases =
     "/phases";  // (n_phase) compound: {name char[64], type char[16], t_start f64 [s], t_end f64 [s], steps i64}
+
+// The unit of every dataset, written as its "units" attribute ("1": a number without unit,
+// "-": names and indices). /bodies/<i>/vertices are [m], their faces "-".
+struct DatasetUnit {
+  const char* path;
+  const char* units;
+};
+inline constexpr DatasetUnit kUnits[] = {
+    {kTopologyNodeNames, "-"},
+    {kTopologyNodeMass, "kg"},
+    {kTopologyBarNodes, "-"},
+    {kTopologyBarRestLength, "m"},
+    {kTopologyBarCable, "-"},
+    {kTopologyCableNames, "-"},
+    {kTopologyAnchorNodes, "-"},
+    {kTopologyAnchorNames, "-"},
+    {kTopologySegments, "-"},
+    {kTopologySegmentKind, "-"},
+    {kTopologySegmentGroup, "-"},
+    {kTopologySegmentKindNames, "-"},
+    {kTopologyPostNodes, "-"},
+    {kTopologyPostDiameter, "m"},
+    {kTopologyPostNames, "-"},
+    {kTopologyDissipatorNames, "-"},
+    {kTopologyDissipatorNodes, "-"},
+    {kTopologyDissipatorRestLength, "m"},
+    {kTopologyClipNames, "-"},
+    {kTopologyClipNodes, "-"},
+    {kTopologySlidingCableNames, "-"},
+    {kTopologyEnergyTerms, "-"},
+    {kTopologyPhaseNames, "-"},
+    {kFramesTime, "s"},
+    {kFramesPhase, "-"},
+    {kFramesPositions, "m"},
+    {kFramesBarTension, "N"},
+    {kFramesSegmentForce, "N"},
+    {kFramesBodyPosition, "m"},
+    {kFramesBodyOrientation, "1"},
+    {kFramesDissipatorElongation, "m"},
+    {kFramesAnchorReaction, "N"},
+    {kFramesEnergy, "J"},
+    {kSensorsNames, "-"},
+    {kSensorsKinds, "-"},
+    {kSensorsTargets, "-"},
+    {kSensorsQuantities, "-"},
+    {kSensorsTime, "s"},
+    {kSensorsValues, "N"},
+    {kPhases, "s"},  // t_start, t_end [s]; name, type, steps have none
+};
 
 }  // namespace nf::h5

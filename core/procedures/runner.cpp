@@ -269,7 +269,10 @@ bool frame(RunContext& c, const Phase& p, PhaseRecord& rec, const std::vector<Ve
   rec.defl.frame(m, s, p, c.x_pretest, x_start, c.dir, loose);
   if (p.type == PhaseType::kEquilibrium && m.bodies.size() > 0)
     rec.passed_out = c.actions.take_out_passed(p, c.dir, loose, c.warnings, rec.v_out) || rec.passed_out;
-  if (c.out) c.out->append_frame(s);
+  if (c.out) {
+    sample_energy(m, s);  // the frame's ledger row (derived terms only: the run is unchanged)
+    c.out->append_frame(s);
+  }
   if (!c.watch.check(m, s, c.r.message)) {
     c.r.unstable = true;
     c.stop = true;
@@ -393,7 +396,14 @@ nlohmann::json run_phase(RunContext& c, int k) {
   // The phase's last state (the residual state of a hold) is always a frame.
   rec.defl.last(s, c.x_pretest, x_start, c.dir, c.loose.get(m, s));
   if (c.out) {
-    if (!c.clock.due(c.clock.frame_every)) c.out->append_frame(s);
+    if (!c.clock.due(c.clock.frame_every)) {
+      // The frame's ledger row is this state's; the phase's summary keeps the ledger of
+      // its last regular frame, as it always has.
+      const Ledger kept = s.energy;
+      sample_energy(m, s);
+      c.out->append_frame(s);
+      s.energy = kept;
+    }
     c.out->append_phase(p.name, type_name(p.type), rec.t_start, s.t, rec.steps);
   }
   return phase_json(c, k, rec);

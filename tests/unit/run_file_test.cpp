@@ -18,6 +18,8 @@
 
 #include "io/json_file.h"
 #include "io/xdmf.h"
+#include "model/builder.h"
+#include "procedures/runner.h"
 
 namespace nf {
 namespace {
@@ -658,6 +660,75 @@ TEST_F(IoTest, JsonAtomicRoundTrip) {
   }
   expect_error([&] { read_json(file("bad.json")); }, {file("bad.json"), "invalid JSON"});
   expect_error([&] { write_json_atomic(file("no/dir/x.json"), j); }, {file("no/dir/x.json")});
+}
+
+}  // namespace
+}  // namespace nf
+
+namespace nf {
+namespace {
+
+// Every object of a file: its path and whether it is a dataset.
+std::vector<std::string> datasets_of(const std::string& path) {
+  std::vector<std::string> out;
+  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  auto visit = [](hid_t, const char* name, const H5O_info_t* info, void* data) -> herr_t {
+    if (info->type == H5O_TYPE_DATASET)
+      static_cast<std::vector<std::string>*>(data)->push_back("/" + std::string(name));
+    return 0;
+  };
+  H5Ovisit(f, H5_INDEX_NAME, H5_ITER_NATIVE, visit, &out);
+  H5Fclose(f);
+  return out;
+}
+
+// A real run describes itself: units on every dataset, the devices', clips' and sliding
+// cables' names, and the devices' elongations, the anchors' reactions and the energy
+// ledger at every frame, equal to what the state gives.
+TEST_F(IoTest, RunFileDescribesItself) {
+  Model m = load_model(std::string(NETFALL_SOURCE_DIR) + "/templates/scenes/barrier_small.toml",
+                       {"phase.0.duration=0.05", "phase.1.duration=0.05"});
+  RunOptions opt;
+  opt.out_dir = dir_.string();
+  const RunResult res = run(m, opt);
+  ASSERT_TRUE(res.completed) << res.message;
+  const std::string path = file("run.h5");
+  for (const std::string& d : datasets_of(path)) {
+    const RunReader r(path);
+    EXPECT_FALSE(r.units(d).empty()) << d << " has no units attribute";
+  }
+  const RunReader r(path);
+  EXPECT_EQ(r.units("/frames/positions"), "m");
+  EXPECT_EQ(r.units("/sensors/values"), "N");
+  EXPECT_EQ(r.units("/frames/energy"), "J");
+  EXPECT_EQ(r.strings("/topology/dissipator_names"), m.dissipators.name);
+  EXPECT_EQ(r.strings("/topology/sliding_cable_names"), m.sliding.name);
+  EXPECT_EQ(r.strings("/topology/clip_names").size(), static_cast<size_t>(m.clips.size()));
+  const int nf = r.n_frames(), nd = m.dissipators.size(), na = m.anchors.size();
+  ASSERT_GT(nd, 0);
+  const std::vector<double> elong = r.doubles("/frames/dissipator_elongation");
+  const std::vector<double> reac = r.doubles("/frames/anchor_reaction");
+  const std::vector<double> energy = r.doubles("/frames/energy");
+  ASSERT_EQ(elong.size(), static_cast<size_t>(nf * nd));
+  ASSERT_EQ(reac.size(), static_cast<size_t>(nf * na * 3));
+  const std::vector<std::string> terms = r.strings("/topology/energy_terms");
+  ASSERT_EQ(energy.size(), nf * terms.size());
+  // The last frame is the final state: its rows are the state's, in float for forces.
+  const State& s = res.state;
+  const std::vector<Vec3> x = r.positions(nf - 1);
+  for (int d = 0; d < nd; ++d) {
+    const double e = (x[m.dissipators.n1[d]] - x[m.dissipators.n0[d]]).norm() - m.dissipators.rest_len[d];
+    EXPECT_FLOAT_EQ(elong[(nf - 1) * nd + d], e) << m.dissipators.name[d];
+  }
+  for (int a = 0; a < na; ++a)
+    for (int k = 0; k < 3; ++k) EXPECT_FLOAT_EQ(reac[((nf - 1) * na + a) * 3 + k], s.reaction[a][k]);
+  const double* last = energy.data() + (nf - 1) * terms.size();
+  EXPECT_EQ(terms[0], "kinetic_J");
+  EXPECT_EQ(terms[6], "brakes_J");
+  EXPECT_EQ(last[6], s.energy.brakes);
+  EXPECT_GT(last[0] + last[1] + last[2], -1e300);  // finite
+  // Brakes only ever dissipate: the column never decreases.
+  for (int k = 1; k < nf; ++k) EXPECT_GE(energy[k * terms.size() + 6], energy[(k - 1) * terms.size() + 6]);
 }
 
 }  // namespace
