@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "certify.h"
+#include "export.h"
 #include "study.h"
 #include "model/builder.h"
 #include "netfall/version.h"
@@ -205,6 +206,14 @@ int main(int argc, char** argv) {
                                                "it stands");
   study_options(sens_study, "sensitivity", "run only this [[sensitivity]] entry besides the scene (repeatable)");
 
+  bool csv = false, vtk = false;
+  CLI::App* exp = app.add_subcommand("export", "a run folder's data for tools that do not read HDF5: CSV, VTK");
+  exp->add_option("dir", dir, "run folder")->required();
+  exp->add_flag("--csv", csv, "time histories as tidy CSV files: sensors, devices, anchors, energy, phases");
+  exp->add_flag("--vtk", vtk, "the frames as a ParaView .pvd series of .vtp files");
+  exp->add_option("--every", every, "with --vtk: every N-th frame (and the last)")->check(CLI::PositiveNumber);
+  exp->add_option("--out", out, "folder for the files (default: DIR/export)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -218,6 +227,7 @@ int main(int argc, char** argv) {
   if (*render) return nf::app::cmd_render(dir, view, every, size, movie);
   if (*report) return nf::app::cmd_report(dir, test, sensitivity);
   if (*recover) return nf::app::cmd_recover(dir);
+  if (*exp) return nf::app::cmd_export(dir, csv, vtk, every, out);
   if (*accuracy) return nf::app::cmd_study_accuracy(scene, out, sets, only, force, quiet, recompute);
   if (*sens_study) return nf::app::cmd_study_sensitivity(scene, out, sets, only, force, quiet);
   if (*certify) return nf::app::cmd_certify(scene, test, energy, out, sets, force, quiet, movie, sensitivity);

@@ -22,6 +22,8 @@ add_library(netfall_core
   scene/scene.cpp
   io/run_file.cpp
   io/h5_util.cpp
+  io/export_csv.cpp
+  io/frame_mesh.cpp
   io/xdmf.cpp
   io/json_file.cpp
   io/run_folder.cpp

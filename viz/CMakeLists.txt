@@ -4,7 +4,7 @@ find_package(VTK 9.1 REQUIRED COMPONENTS
   CommonCore CommonDataModel CommonExecutionModel CommonTransforms
   FiltersCore FiltersSources FiltersGeneral
   RenderingCore RenderingOpenGL2 RenderingFreeType RenderingAnnotation
-  IOImage glew opengl)
+  IOImage IOXML glew opengl)
 find_package(Threads REQUIRED)
 
 add_library(netfall_viz
@@ -13,6 +13,7 @@ add_library(netfall_viz
   camera.cpp
   egl_context.cpp
   output.cpp
+  export_vtk.cpp
 )
 target_include_directories(netfall_viz PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # libEGL is opened with dlopen at run time (so a missing package gives a message, not a

@@ -36,6 +36,8 @@ using namespace h5util;
 static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 arrays are read and written raw");
 
 constexpr int kFormatVersion = 1;
+// The ledger's terms in /frames/energy's columns (State::energy, Ledger).
+constexpr hsize_t kEnergyTerms = 10;
 constexpr hsize_t kSensorBlock = 256;  // rows buffered before a sensor write
 // Each flush rewrites the partly filled last chunk whole, so chunks stay small enough that
 // flushing every frame costs little: sensor chunks match the block, frame chunks aim at
@@ -216,8 +218,11 @@ static double phases_duration(const Model& m) {
 double estimate_run_bytes(const Model& m) {
   const double t = phases_duration(m);
   const double frames = std::floor(t * m.output.frame_rate) + 2, samples = std::floor(t * m.output.force_rate) + 2;
+  // [B] time + phase, f64 xyz, f32 forces, body x + q, device elongations, anchor
+  // reactions, the ledger's terms; and the XDMF views' blocks' vertices (a sphere: 114)
   const double frame = 12.0 + 24.0 * m.nodes.size() + 4.0 * m.bars.size() + 4.0 * m.contact_set.segments() +
-                       56.0 * m.bodies.size();  // [B] time + phase, f64 xyz, f32 forces, body x + q
+                       56.0 * m.bodies.size() + 4.0 * m.dissipators.size() + 12.0 * m.anchors.size() +
+                       8.0 * kEnergyTerms + 24.0 * 114 * m.bodies.size();
   return frames * frame + samples * 8.0 * (1 + m.sensors.size());
 }
 
@@ -247,8 +252,6 @@ std::string new_run_id() {
 
 namespace {
 
-// The ledger's terms in /frames/energy's columns (State::energy, Ledger).
-constexpr hsize_t kEnergyTerms = 10;
 const char* const kEnergyTermNames[kEnergyTerms] = {
     "kinetic_J",  "gravitational_J", "elastic_J",     "damping_J", "contact_damping_J",
     "friction_J", "brakes_J",        "net_plastic_J", "sliding_J", "external_J"};

@@ -6,6 +6,7 @@
 #include <limits>
 #include <sstream>
 
+#include "io/frame_mesh.h"
 #include "io/h5_util.h"
 #include "io/json_file.h"
 #include "io/run_file.h"
@@ -46,126 +47,6 @@ std::string num(double x) {
   return std::string(buf, res.ptr);
 }
 
-// The cells every frame shares, and the blocks' vertices in their body frames.
-struct Cells {
-  std::vector<int> topology;  // XDMF Mixed: 2 2 a b (line), 4 a b c (triangle), 1 a (vertex)
-  std::vector<int> kind, element;
-  std::vector<std::string> kind_names;
-  int n = 0;           // cells
-  int n_force = 0;     // the first n_force cells have a force in /frames (segments or bars)
-  int n_topology = 0;  // entries of topology
-  // Blocks: their vertices (body frame, appended after the nodes) and owning body.
-  std::vector<Vec3> body_vertex;
-  std::vector<int> body_of_vertex;
-};
-
-int kind_index(Cells& c, const std::string& name) {
-  for (size_t i = 0; i < c.kind_names.size(); ++i)
-    if (c.kind_names[i] == name) return static_cast<int>(i);
-  c.kind_names.push_back(name);
-  return static_cast<int>(c.kind_names.size()) - 1;
-}
-
-void add_line(Cells& c, int a, int b, int kind, int element) {
-  c.topology.insert(c.topology.end(), {2, 2, a, b});
-  c.kind.push_back(kind);
-  c.element.push_back(element);
-  ++c.n;
-}
-
-// A sphere drawn as a latitude-longitude mesh (its vertices and triangles, body frame).
-void sphere_mesh(double r, std::vector<Vec3>& v, std::vector<std::vector<int>>& faces) {
-  constexpr int kLat = 8, kLon = 16;
-  const double pi = std::acos(-1.0);
-  v.push_back(Vec3(0, 0, r));
-  for (int i = 1; i < kLat; ++i)
-    for (int j = 0; j < kLon; ++j) {
-      const double th = pi * i / kLat, ph = 2 * pi * j / kLon;
-      v.push_back(r * Vec3(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th)));
-    }
-  v.push_back(Vec3(0, 0, -r));
-  const int south = static_cast<int>(v.size()) - 1;
-  auto at = [](int i, int j) { return 1 + (i - 1) * kLon + (j % kLon); };
-  for (int j = 0; j < kLon; ++j) {
-    faces.push_back({0, at(1, j), at(1, j + 1)});
-    faces.push_back({south, at(kLat - 1, j + 1), at(kLat - 1, j)});
-    for (int i = 1; i + 1 < kLat; ++i) {
-      faces.push_back({at(i, j), at(i + 1, j), at(i + 1, j + 1)});
-      faces.push_back({at(i, j), at(i + 1, j + 1), at(i, j + 1)});
-    }
-  }
-}
-
-Cells make_cells(const RunReader& r, bool segs) {
-  Cells c;
-  const int nn = r.n_nodes();
-  if (segs) {
-    const auto seg = r.segments();
-    const auto kinds = r.segment_kind_name();
-    for (size_t i = 0; i < seg.size(); ++i) add_line(c, seg[i][0], seg[i][1], kind_index(c, kinds[i]), -1);
-    const std::vector<int> g = r.segment_group();
-    for (size_t i = 0; i < g.size() && i < c.element.size(); ++i) c.element[i] = g[i];
-  } else {
-    const auto bars = r.bar_nodes();
-    const auto cable = r.bar_cable();
-    for (size_t i = 0; i < bars.size(); ++i)
-      add_line(c, bars[i][0], bars[i][1], kind_index(c, "cable"), i < cable.size() ? cable[i] : -1);
-  }
-  c.n_force = c.n;
-  const auto posts = r.post_nodes();
-  for (size_t i = 0; i < posts.size(); ++i)
-    add_line(c, posts[i][0], posts[i][1], kind_index(c, "post"), static_cast<int>(i));
-  const auto shapes = r.body_shapes();
-  for (size_t b = 0; b < shapes.size(); ++b) {
-    std::vector<Vec3> v = shapes[b].vertices;
-    std::vector<std::vector<int>> faces = shapes[b].faces;
-    if (shapes[b].kind == "sphere") {
-      v.clear();
-      faces.clear();
-      sphere_mesh(shapes[b].radius, v, faces);
-    }
-    const int first = nn + static_cast<int>(c.body_vertex.size());
-    for (const Vec3& p : v) {
-      c.body_vertex.push_back(p);
-      c.body_of_vertex.push_back(static_cast<int>(b));
-    }
-    const int kb = kind_index(c, "block");
-    for (const auto& f : faces)  // a fan of triangles per face loop
-      for (size_t k = 1; k + 1 < f.size(); ++k) {
-        c.topology.insert(c.topology.end(), {4, first + f[0], first + f[k], first + f[k + 1]});
-        c.kind.push_back(kb);
-        c.element.push_back(static_cast<int>(b));
-        ++c.n;
-      }
-  }
-  // Nothing to draw as lines or faces: every node as a vertex cell.
-  if (c.n == 0)
-    for (int i = 0; i < nn; ++i) {
-      c.topology.insert(c.topology.end(), {1, i});
-      c.kind.push_back(kind_index(c, "node"));
-      c.element.push_back(i);
-      ++c.n;
-    }
-  c.n_topology = static_cast<int>(c.topology.size());
-  return c;
-}
-
-// The blocks' vertices in the world, every frame: (n_f, n_body_vertex, 3).
-std::vector<double> body_points(const RunReader& r, const Cells& c) {
-  const int nf = r.n_frames(), nv = static_cast<int>(c.body_vertex.size());
-  std::vector<double> out(static_cast<size_t>(nf) * nv * 3);
-  for (int k = 0; k < nf && nv > 0; ++k) {
-    const auto x = r.body_position(k);
-    const auto q = r.body_orientation(k);
-    for (int i = 0; i < nv; ++i) {
-      const int b = c.body_of_vertex[i];
-      const Vec3 p = x[b] + q[b] * c.body_vertex[i];
-      for (int d = 0; d < 3; ++d) out[(static_cast<size_t>(k) * nv + i) * 3 + d] = p[d];
-    }
-  }
-  return out;
-}
-
 // One mapping of a virtual dataset: rows [v0, v0 + rows) of the view take row k of source
 // (a (n_f, rows...) dataset of the same file).
 void map_row(hid_t dcpl, hid_t vspace, int rank, hsize_t v0, const char* source, const std::vector<int64_t>& src_shape,
@@ -192,7 +73,7 @@ void set_units(hid_t g, const char* name, const char* units, const std::string& 
 }
 
 // /xdmf/<array>/<k> for every frame: the virtual datasets the index points at.
-void write_views(const std::string& h5_path, const Cells& c, const std::vector<double>& bpts, int nf, int nn,
+void write_views(const std::string& h5_path, const FrameMesh& c, const std::vector<double>& bpts, int nf, int nn,
                  const char* force, const std::vector<int64_t>& pos_shape, const std::vector<int64_t>& force_shape) {
   silence_hdf5();
   Id file(check(H5Fopen(h5_path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT), h5_path, "cannot open for writing"), H5Fclose);
@@ -250,7 +131,7 @@ std::string data_item(const std::string& dims, const char* type, int precision, 
          "\" Format=\"HDF\">" + h5 + ":" + path + "</DataItem>";
 }
 
-std::string index_text(const Cells& c, const std::vector<double>& times, int nn, const std::string& h5) {
+std::string index_text(const FrameMesh& c, const std::vector<double>& times, int nn, const std::string& h5) {
   const int nf = static_cast<int>(times.size());
   const std::string np = std::to_string(nn + static_cast<int>(c.body_vertex.size()));
   std::string kinds;
@@ -289,18 +170,16 @@ std::string index_text(const Cells& c, const std::vector<double>& times, int nn,
 }  // namespace
 
 void write_xdmf(const std::string& xdmf_path, const std::string& h5_path) {
-  Cells c;
+  FrameMesh c;
   std::vector<double> times, bpts;
   int nn = 0;
   const char* force = nullptr;
   std::vector<int64_t> pos_shape, force_shape;
   {
     const RunReader r(h5_path);
-    // Every drawn segment when the file has them; older files only the cable bars.
-    const bool segs = r.has_dataset(h5::kFramesSegmentForce) && r.n_segments() > 0;
-    force = segs ? h5::kFramesSegmentForce : h5::kFramesBarTension;
     nn = r.n_nodes();
-    c = make_cells(r, segs);
+    c = frame_mesh(r);
+    force = c.force.c_str();
     times = r.frame_times();
     bpts = body_points(r, c);
     // The sources' real extents: a killed run may hold one extra, partial row.

@@ -10,6 +10,7 @@
 
 #include <sys/statvfs.h>
 
+#include "io/export_csv.h"
 #include "io/json_file.h"
 #include "measures/barrier.h"
 #include "io/run_file.h"
@@ -54,6 +55,7 @@ void prepare_run_folder(const std::string& dir, bool force) {
       // Only what a run writes is removed: a user's other files stay (io/run_folder.h).
       for (const char* f : kRunFiles) fs::remove(fs::path(dir) / f, ec);
       for (const char* sub : kImageFolders) remove_frame_images((fs::path(dir) / sub).string());
+      remove_export_files(dir);
     }
   }
   fs::create_directories(dir, ec);
