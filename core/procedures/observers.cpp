@@ -102,9 +102,24 @@ std::string culprit(const Model& m, const State& s) {
       worst = i;
     }
   }
+  // A boulder faster than every node carries the blow-up (a launch, a contact that throws
+  // it): name it, not a node that barely moves.
+  int fast_body = -1;
+  double vbody = vmax;
+  for (int b = 0; b < m.bodies.size(); ++b)
+    if (s.bx[b].allFinite() && s.bv[b].allFinite() && s.bv[b].norm() > vbody) {
+      vbody = s.bv[b].norm();
+      fast_body = b;
+    }
   std::string out;
   char buf[256];
-  if (worst >= 0) {
+  if (fast_body >= 0) {
+    std::snprintf(buf, sizeof buf, "boulder '%s' at %.4g m/s, faster than every node (the fastest: '%s' at %.4g m/s)",
+                  m.bodies.name[fast_body].c_str(), vbody, worst >= 0 ? m.nodes.name[worst].c_str() : "-",
+                  std::max(vmax, 0.0));
+    out = buf;
+    if (s.n_contacts > 0) out += "; it touches the barrier: the contact penalty carries it";
+  } else if (worst >= 0) {
     if (vmax == kInf) {
       std::snprintf(buf, sizeof buf, "node '%s' has a non-finite position or velocity", m.nodes.name[worst].c_str());
     } else {

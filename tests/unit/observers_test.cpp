@@ -145,6 +145,19 @@ TEST_F(Observers, EnergyWatchStopsOnGrowthAndNamesTheFastestNode) {
   EXPECT_NE(msg.find("non-finite"), std::string::npos) << msg;
 }
 
+// A boulder that blows up is named, not the fastest of the slow nodes.
+TEST_F(Observers, EnergyWatchNamesAFastBoulderNotASlowNode) {
+  EnergyWatch w;
+  w.start(s);
+  std::string msg;
+  s.v[test::node_named(m, "mass")] = Vec3(0, 0, 0.02);
+  s.bv[0] = Vec3(0, 0, -3000);
+  EXPECT_FALSE(w.check(m, s, msg));
+  EXPECT_NE(msg.find("boulder '" + m.bodies.name[0] + "' at 3000 m/s"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("the fastest: 'mass' at 0.02 m/s"), std::string::npos) << msg;
+  EXPECT_EQ(msg.find("fastest node"), std::string::npos) << msg;
+}
+
 TEST_F(Observers, ImpactTrackerFirstContactTravelAndBraking) {
   const Phase& p = m.phases[0];
   const Vec3 dir(0, 0, -1);
