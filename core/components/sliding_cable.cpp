@@ -39,6 +39,8 @@ constexpr int kMaxFlips = 4;
 // Upper bound of the polish's symmetric Gauss-Seidel sweeps (a solve the active set left
 // off the law; most converge in a few).
 constexpr int kPolishSweeps = 20;
+// Newton iterations allowed per run solve (a warm start needs 1-3).
+constexpr int kNewtonMax = 60;
 
 double seg_energy(double ea, double len, double l) {
   if (len <= l) return 0;
@@ -337,7 +339,7 @@ double solve(const Model& m, State& s, int c) {
       }
     } else {
       double T = std::max(0.0, st.tension[a]);  // warm start: last step's tension [N]
-      for (; its < 60; ++its) {
+      for (; its < kNewtonMax; ++its) {
         double g = -S, dg = 0;
         for (int j = a; j <= b; ++j) {
           const double inv_q = 1 / (ea + coef[j] * T);  // the iteration's one division
@@ -356,6 +358,7 @@ double solve(const Model& m, State& s, int c) {
         if (std::abs(Tn - T) <= 1e-15 * T) break;  // stagnated at round-off
         T = Tn;
       }
+      if (its == kNewtonMax) ++st.newton_capped;
     }
     double cum = 0;  // material moved through point j+1 [m]
     for (int j = a; j < b; ++j) {
@@ -755,6 +758,7 @@ void run_summary(const Model& m, const State& s, nlohmann::json& j, std::vector<
   // Solves that moved material but left the capstan law violated (> 1e-3 of the peak
   // tension): the solver's known weakness, reported rather than hidden.
   j["sliding_solves"] = s.slide.solves;
+  j["sliding_newton_capped"] = s.slide.newton_capped;
   j["sliding_polish_updates"] = s.slide.polish_updates;
   // Segments that may not drain as far as min_segment_ratio allows: the step's bound.
   j["sliding_step_limited_segments"] = m.sliding.step_limited;

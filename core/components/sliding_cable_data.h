@@ -37,6 +37,7 @@ struct SlidingCableState {
   std::vector<int8_t> slip;       // (n_seg) at point k: 0 stick, +1 into k, -1 into k-1
   std::vector<double> slipped;    // (n_seg) [m] cumulated |material moved| through point k
   int64_t newton_iterations = 0;  // scalar Newton iterations of the runs, summed (solver cost)
+  int64_t newton_capped = 0;      // run solves that used every iteration allowed (kNewtonMax)
   int64_t polish_updates = 0;     // point updates of the Gauss-Seidel polish (solver cost)
   int64_t solves = 0;             // cable solves in which material moved
   int64_t unconverged = 0;        // of those, ending with the capstan law violated by more

@@ -22,6 +22,19 @@ void SensorSampler::read(const Model& m, const State& s) {
   }
 }
 
+void SensorSampler::sample(const Model& m, const State& s, std::vector<double>& out) const {
+  const std::vector<ComponentKind>& kinds = component_kinds();
+  for (int k = 0; k < m.sensors.size(); ++k) out[k] = kinds[m.sensors.kind[k]].sensor_read(m, s, m.sensors.index[k]);
+}
+
+void UniformSampler::start(double t_start, double dt_sample, const std::vector<double>& v0) {
+  t0 = t_prev = t_start;
+  period = dt_sample;
+  k = 1;
+  v_prev = v0;
+  out = v0;
+}
+
 void SensorSampler::reset_max() { std::fill(max.begin(), max.end(), 0.0); }
 
 ElementPeaks::ElementPeaks(const Model& m) {

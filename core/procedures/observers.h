@@ -15,9 +15,33 @@ namespace nf {
 // The named sensors ([[sensor]]): each reads its kind's quantity [N].
 struct SensorSampler {
   explicit SensorSampler(const Model& m) : value(m.sensors.size(), 0.0), max(m.sensors.size(), 0.0) {}
-  void read(const Model& m, const State& s);  // value now, and max since reset_max()
+  void read(const Model& m, const State& s);                                    // value now, and max since reset_max()
+  void sample(const Model& m, const State& s, std::vector<double>& out) const;  // values now only
   void reset_max();
   std::vector<double> value, max;  // (n_sensor) [N]
+};
+
+// run.h5's sensor samples in a relaxation, on the phase's uniform grid t0 + k / rate: its
+// own step changes as the net settles, so the steps land anywhere; each grid time gets the
+// values interpolated linearly between the two steps around it. (A dynamic phase's step
+// divides the period: its samples are the steps' own, on the same grid.)
+struct UniformSampler {
+  void start(double t0, double period, const std::vector<double>& v0);  // at the phase start
+  // The values now, at time t [s]; calls emit(t_k, values) for every grid time passed.
+  template <class Emit>
+  void step(double t, const std::vector<double>& v, Emit&& emit) {
+    for (; t0 + static_cast<double>(k) * period <= t; ++k) {
+      const double tk = t0 + static_cast<double>(k) * period;
+      const double w = t > t_prev ? (tk - t_prev) / (t - t_prev) : 1.0;
+      for (size_t i = 0; i < v.size(); ++i) out[i] = v_prev[i] + w * (v[i] - v_prev[i]);
+      emit(tk, out);
+    }
+    t_prev = t;
+    v_prev = v;  // same size: no allocation
+  }
+  double t0 = 0, period = 1, t_prev = 0;  // [s]
+  int64_t k = 1;                          // the next grid time's index
+  std::vector<double> v_prev, out;        // (n_sensor) [N]
 };
 
 // The reported forces of every element the kinds offer (ComponentKind::peak_read: each
@@ -26,12 +50,12 @@ struct ElementPeaks {
   explicit ElementPeaks(const Model& m);
   void read(const Model& m, const State& s);  // the forces now, and the peaks
   void reset();
-  std::vector<int> kind;           // (n_elem) index in component_kinds()
-  std::vector<std::string> name;   // (n_elem) cold
-  std::vector<double> now, peak;   // (n_elem) [N]
-  std::vector<double> t_peak;      // (n_elem) [s]
-  std::vector<int> first;          // (n_kind with the hook) first element of each such kind
-  std::vector<int> kinds;          // (n_kind with the hook) its index in component_kinds()
+  std::vector<int> kind;          // (n_elem) index in component_kinds()
+  std::vector<std::string> name;  // (n_elem) cold
+  std::vector<double> now, peak;  // (n_elem) [N]
+  std::vector<double> t_peak;     // (n_elem) [s]
+  std::vector<int> first;         // (n_kind with the hook) first element of each such kind
+  std::vector<int> kinds;         // (n_kind with the hook) its index in component_kinds()
 };
 
 // The energy balance: its relative error is |E(t) - E(0)| over the largest energy that

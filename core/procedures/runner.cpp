@@ -129,6 +129,8 @@ struct RunContext {
   Sampling clock;
   std::string run_id;  // new_run_id(), in run.h5 and summary.json
   SensorSampler sensors;
+  UniformSampler uniform;      // a relaxation's samples for run.h5
+  std::vector<double> sensed;  // (n_sensor) [N] the values now, in a relaxation
   ElementPeaks peaks;
   EnergyWatch watch;
   LooseNodes loose;
@@ -336,7 +338,12 @@ int64_t phase_steps(RunContext& c, const Phase& p, PhaseRecord& rec, const std::
     if (c.clock.due(c.clock.sensor_every)) {
       c.sensors.read(m, s);
       c.peaks.read(m, s);
-      if (c.out) c.out->append_sensors(s.t, c.sensors.value.data());
+      if (c.out && !rec.relax) c.out->append_sensors(s.t, c.sensors.value.data());
+    }
+    if (c.out && rec.relax) {  // the file's samples on the phase's grid (observers.h)
+      c.sensors.sample(m, s, c.sensed);
+      c.uniform.step(s.t, c.sensed,
+                     [&](double t, const std::vector<double>& v) { c.out->append_sensors(t, v.data()); });
     }
     if (c.clock.due(c.clock.frame_every) && !frame(c, p, rec, x_start, wscale, relaxation)) return i + 1;
     progress.tick(c, p, rec.t_start, i);
@@ -382,6 +389,11 @@ nlohmann::json run_phase(RunContext& c, int k) {
   rec.dt_min = rec.dt_max = s.dt;
   c.sensors.reset_max();
   c.peaks.reset();
+  if (rec.relax && c.out) {
+    c.sensed.assign(m.sensors.size(), 0.0);
+    c.sensors.sample(m, s, c.sensed);
+    c.uniform.start(rec.t_start, 1.0 / m.output.force_rate, c.sensed);
+  }
   rec.defl.t_max = rec.t_start;
   const PhaseSpan span{k, rec.t_start};
   for (const ComponentKind& kind : component_kinds())

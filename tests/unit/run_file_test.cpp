@@ -727,6 +727,21 @@ TEST_F(IoTest, RunFileDescribesItself) {
   EXPECT_EQ(terms[6], "brakes_J");
   EXPECT_EQ(last[6], s.energy.brakes);
   EXPECT_GT(last[0] + last[1] + last[2], -1e300);  // finite
+  // Sensor samples lie on each phase's uniform grid, the relaxation's too (its own step
+  // changes as it settles: the samples are interpolated between steps).
+  const std::vector<double> ts = r.sensor_times();
+  const double period = 1.0 / m.output.force_rate;
+  ASSERT_TRUE(m.phases[0].type == PhaseType::kEquilibrium);
+  for (const PhaseRecord& ph : r.phases()) {
+    int in = 0;
+    for (double t : ts)
+      if (t > ph.t_start && t <= ph.t_end) {
+        const double k = (t - ph.t_start) / period;
+        EXPECT_NEAR(k, std::round(k), 1e-6) << ph.name << " sample at " << t;
+        ++in;
+      }
+    EXPECT_NEAR(in, (ph.t_end - ph.t_start) / period, 1.0) << ph.name;
+  }
   // Brakes only ever dissipate: the column never decreases.
   for (int k = 1; k < nf; ++k) EXPECT_GE(energy[k * terms.size() + 6], energy[(k - 1) * terms.size() + 6]);
 }
