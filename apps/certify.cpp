@@ -18,6 +18,7 @@
 #include "reports/report.h"
 #include "scene/reader.h"
 #include "viz/render.h"
+#include "viz/timeline.h"
 
 namespace nf::app {
 
@@ -34,7 +35,8 @@ std::optional<FolderLock> lock_existing(const std::string& dir) {
 
 }  // namespace
 
-int cmd_render(const std::string& dir, const std::string& view, int every, const std::string& size, bool movie) {
+int cmd_render(const std::string& dir, const std::string& view, int every, const std::string& size, bool movie,
+               const std::string& window, double slow, bool quiet) {
   viz::RenderOptions o;
   try {
     viz::parse_size(size, o.width, o.height);
@@ -42,14 +44,36 @@ int cmd_render(const std::string& dir, const std::string& view, int every, const
     std::fprintf(stderr, "netfall render: %s\n", e.what());
     return 2;
   }
+  if (movie && every != 1) {
+    std::fprintf(stderr,
+                 "netfall render: --every does not apply to --movie: the movie's frames follow its clock "
+                 "(--slow, the real-time factor; --window all for the whole run)\n");
+    return 2;
+  }
   try {
     const auto lock = lock_existing(dir);
+    RenderBar bar(quiet);
     o.view = view;
     o.every = every;
     o.movie = movie;
+    o.window = window.empty() ? "auto" : window;
+    o.slow_motion = slow;
+    o.progress = &bar;
     const viz::RenderResult r = viz::render_run(dir, o);
-    std::printf("%d frames in %s/frames/ (%.1f s)%s\n", r.frames_written, dir.c_str(), r.seconds,
-                movie ? (", movie " + dir + "/movie.mp4").c_str() : "");
+    if (quiet) return 0;
+    std::string shown;
+    for (size_t i = 0; i + 1 < r.window.size(); i += 2) {
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "%s%.3f-%.3f s", shown.empty() ? "" : ", ", r.window[i], r.window[i + 1]);
+      shown += buf;
+    }
+    std::printf("%d frames (t = %s) in %s/frames/ (%.1f s)\n", r.frames_written, shown.c_str(), dir.c_str(), r.seconds);
+    if (movie)
+      std::printf("movie %s/movie.mp4: %.1f s, %s\n", dir.c_str(), r.movie_seconds,
+                  viz::playback_text(r.slow_motion).c_str());
+    std::string scale = r.scale.text;
+    for (size_t at; (at = scale.find('\n')) != std::string::npos;) scale.replace(at, 1, "; ");
+    std::printf("%s\n", scale.c_str());
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "netfall render: %s\n", e.what());
@@ -232,7 +256,16 @@ int cmd_certify(const std::string& scene, const std::string& test, double energy
     const auto& phases = r.summary["phases"];
     for (size_t k = 0; k < phases.size(); ++k) {
       if (phases[k]["type"] != "impact") continue;
-      if (phases[k]["first_contact_s"].is_number()) keys.push_back(frame_at(times, phases[k]["first_contact_s"]));
+      // First contact: the impact's first frame at or after it, the frame the dossier shows
+      // (the nearest may be the one before the contact).
+      if (phases[k]["first_contact_s"].is_number()) {
+        const double fc = phases[k]["first_contact_s"];
+        for (int f = 0; f < static_cast<int>(times.size()); ++f)
+          if (rr.frame_phase(f) == static_cast<int>(k) && times[f] >= fc - 1e-9) {
+            keys.push_back(f);
+            break;
+          }
+      }
       keys.push_back(frame_at(times, phases[k]["max_deflection_t"]));
       const auto& after = k + 1 < phases.size() ? phases[k + 1] : phases[k];
       keys.push_back(frame_at(times, after["t_end"]));
@@ -246,9 +279,9 @@ int cmd_certify(const std::string& scene, const std::string& test, double energy
     vo.view = "side";              // along the barrier: the elongation and the pocket read at a glance
     const viz::RenderResult vr = viz::render_run(out, vo);
     if (movie) {
+      // The movie of `netfall render --movie`: the impact windows in slow motion.
       viz::RenderOptions mo;
       mo.out_subdir = "movie_frames";
-      mo.every = std::max(1, rr.n_frames() / 250);  // about 10 s of movie
       mo.movie = true;
       viz::render_run(out, mo);
     }

@@ -6,7 +6,10 @@
 
 namespace nf::app {
 
-int cmd_render(const std::string& dir, const std::string& view, int every, const std::string& size, bool movie);
+// window: "impact", "all" or "" (impact with a movie, else all); slow: the movie's
+// real-time factor (0: automatic).
+int cmd_render(const std::string& dir, const std::string& view, int every, const std::string& size, bool movie,
+               const std::string& window, double slow, bool quiet);
 // sensitivity: a sensitivity.json (netfall study sensitivity) to put in the dossier, or "".
 int cmd_report(const std::string& dir, const std::string& test, const std::string& sensitivity);
 // Makes a killed run's folder usable: run.h5 readable by every HDF5 tool (its whole frames

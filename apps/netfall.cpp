@@ -6,6 +6,7 @@
 
 #include "certify.h"
 #include "export.h"
+#include "compare.h"
 #include "study.h"
 #include "model/builder.h"
 #include "netfall/version.h"
@@ -134,17 +135,32 @@ int main(int argc, char** argv) {
   check->add_option("scene", scene, "scene file (TOML)")->required();
   check->add_option("--set", sets, "override a scene value: key.path=value (repeatable)");
 
-  std::string dir, view = "iso", size = "1280x720", test;
+  std::string dir, view = "iso", size = "1280x720", test, window;
   int every = 1;
   bool movie = false;
-  double energy = 0;
+  double energy = 0, slow = 0;
   CLI::App* render = app.add_subcommand("render", "render a run folder's frames offscreen");
   render->add_option("dir", dir, "run folder")->required();
-  render->add_option("--view", view, "camera: front, side, top, iso")
+  render
+      ->add_option("--view", view,
+                   "camera, gravity down the page: front (facing the barrier, horizontal), side (along the "
+                   "barrier), top (from above), iso (from the impact side, raised: into the bag)")
       ->check(CLI::IsMember({"front", "side", "top", "iso"}));
-  render->add_option("--every", every, "every N-th frame")->check(CLI::PositiveNumber);
+  render->add_option("--every", every, "every N-th frame (not with --movie)")->check(CLI::PositiveNumber);
   render->add_option("--size", size, "image size WxH");
-  render->add_flag("--movie", movie, "also write movie.mp4 (ffmpeg)");
+  render->add_flag("--movie", movie, "also write movie.mp4 (ffmpeg), every frame time-stamped");
+  render
+      ->add_option("--window", window,
+                   "which frames: impact (each launch from just before the block's first contact to a quarter of "
+                   "the braking time after it ends) or all (the whole run); default: impact with --movie, else all")
+      ->check(CLI::IsMember({"impact", "all"}));
+  render
+      ->add_option("--slow", slow,
+                   "the movie's slow-motion factor (20: 1 s of movie shows 50 ms); default 0: about 12 s of "
+                   "movie, at most one run frame per movie frame (20 at 500 frames/s), rounded down to 1, 2, 2.5, "
+                   "5 x 10^k")
+      ->check(CLI::NonNegativeNumber);
+  render->add_flag("--quiet", quiet, "no progress output and no summary lines");
 
   CLI::App* recover =
       app.add_subcommand("recover", "make a killed run's folder readable: run.h5 for every HDF5 tool, summary.json");
@@ -206,6 +222,13 @@ int main(int argc, char** argv) {
                                                "it stands");
   study_options(sens_study, "sensitivity", "run only this [[sensitivity]] entry besides the scene (repeatable)");
 
+  std::vector<std::string> compare_dirs;
+  std::string compare_out;
+  CLI::App* compare = app.add_subcommand("compare", "headline results of run folders side by side, and an HTML page "
+                                                    "with their time histories overlaid");
+  compare->add_option("dirs", compare_dirs, "run folders (at least two; differences are to the first)")->required();
+  compare->add_option("--out", compare_out, "HTML page, or a folder for FOLDER/compare.html (default: ./compare.html)");
+
   bool csv = false, vtk = false;
   CLI::App* exp = app.add_subcommand("export", "a run folder's data for tools that do not read HDF5: CSV, VTK");
   exp->add_option("dir", dir, "run folder")->required();
@@ -224,12 +247,13 @@ int main(int argc, char** argv) {
   }
   if (*check) return cmd_check(scene, sets);
   if (*run) return cmd_run(scene, out, sets, force, quiet, profile);
-  if (*render) return nf::app::cmd_render(dir, view, every, size, movie);
+  if (*render) return nf::app::cmd_render(dir, view, every, size, movie, window, slow, quiet);
   if (*report) return nf::app::cmd_report(dir, test, sensitivity);
   if (*recover) return nf::app::cmd_recover(dir);
   if (*exp) return nf::app::cmd_export(dir, csv, vtk, every, out);
   if (*accuracy) return nf::app::cmd_study_accuracy(scene, out, sets, only, force, quiet, recompute);
   if (*sens_study) return nf::app::cmd_study_sensitivity(scene, out, sets, only, force, quiet);
   if (*certify) return nf::app::cmd_certify(scene, test, energy, out, sets, force, quiet, movie, sensitivity);
+  if (*compare) return nf::app::cmd_compare(compare_dirs, compare_out);
   return 2;
 }

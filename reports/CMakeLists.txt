@@ -49,6 +49,7 @@ add_library(netfall_reports
   figures.cpp
   qt_app.cpp
   study_chart.cpp
+  compare.cpp
   html_writer.cpp
   pdf_writer.cpp
   pdf_navigation.cpp
@@ -81,4 +82,13 @@ if(NETFALL_TESTS)
     NETFALL_BIN="$<TARGET_FILE:netfall>"
     NETFALL_REPORT_TEST_DATA="${CMAKE_CURRENT_BINARY_DIR}/report_test_data")
   gtest_discover_tests(report_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS reports TIMEOUT 300)
+  # netfall compare: two quick runs of barrier_small compared (reports/compare.h, the CLI).
+  add_executable(compare_test ${CMAKE_SOURCE_DIR}/tests/reports/compare_test.cpp)
+  target_link_libraries(compare_test PRIVATE netfall_reports netfall_core Qt6::Gui Qt6::Core
+    GTest::gtest GTest::gtest_main)
+  target_compile_definitions(compare_test PRIVATE QT_NO_KEYWORDS
+    NETFALL_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+    NETFALL_BIN="$<TARGET_FILE:netfall>"
+    NETFALL_COMPARE_TEST_DATA="${CMAKE_CURRENT_BINARY_DIR}/compare_test_data")
+  gtest_discover_tests(compare_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS reports TIMEOUT 300)
 endif()

@@ -13,6 +13,7 @@ add_library(netfall_viz
   camera.cpp
   egl_context.cpp
   output.cpp
+  timeline.cpp
   export_vtk.cpp
 )
 target_include_directories(netfall_viz PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
@@ -28,10 +29,14 @@ if(NETFALL_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
   enable_testing()
-  add_executable(viz_render_test ${CMAKE_SOURCE_DIR}/tests/viz/render_test.cpp)
+  # apps/progress.cpp too: its render bar is tested here (the apps are no library); the
+  # command itself (NETFALL_BIN) for the progress output of `netfall render`, under a pty.
+  add_executable(viz_render_test ${CMAKE_SOURCE_DIR}/tests/viz/render_test.cpp ${CMAKE_SOURCE_DIR}/apps/progress.cpp)
+  target_include_directories(viz_render_test PRIVATE ${CMAKE_SOURCE_DIR})
   target_link_libraries(viz_render_test PRIVATE netfall_viz netfall_core VTK::IOImage VTK::CommonDataModel
-    GTest::gtest GTest::gtest_main)
-  target_compile_definitions(viz_render_test PRIVATE NETFALL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+    GTest::gtest GTest::gtest_main util)
+  target_compile_definitions(viz_render_test PRIVATE NETFALL_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+    NETFALL_BIN="$<TARGET_FILE:netfall>")
   gtest_discover_tests(viz_render_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 endif()
 

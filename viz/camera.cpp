@@ -4,6 +4,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <initializer_list>
 #include <limits>
 #include <numbers>
 #include <stdexcept>
@@ -38,8 +39,10 @@ double extent(const std::vector<Vec3>& nodes, const Vec3& d) {
 }  // namespace
 
 BarrierAxes barrier_axes(const std::vector<Vec3>& all_nodes, const std::vector<Vec3>& boulder_start,
-                         const std::vector<int>& net) {
+                         const std::vector<int>& net, const Vec3& down, const Vec3& outward) {
   BarrierAxes a;
+  a.down = down.allFinite() && down.norm() > 0 ? Vec3(down.normalized()) : Vec3(-Vec3::UnitZ());
+  const Vec3 world_up = -a.down;
   // The plane from the net's nodes, the centre and size from all of them.
   std::vector<Vec3> nodes;
   for (int i : net)
@@ -110,9 +113,10 @@ BarrierAxes barrier_axes(const std::vector<Vec3>& all_nodes, const std::vector<V
   if (best >= 0.9 * principal_extent && best_axis.squaredNorm() > 0) along = best_axis;
   a.along = dominant_positive(along);
 
-  // Screen-up of the front view: world +z in the plane; a flat (horizontal) net takes
-  // the in-plane axis across "along", so that along runs left to right.
-  a.up = perp(Vec3::UnitZ(), n);
+  // In-plane up: the world's up in the plane; a net lying across gravity (a drop rig) takes
+  // the direction out of its face, else the in-plane axis across "along".
+  a.up = perp(world_up, n);
+  if (a.up.squaredNorm() == 0 && outward.allFinite() && outward.norm() > 0) a.up = perp(outward.normalized(), n);
   if (a.up.squaredNorm() == 0) a.up = n.cross(a.along).normalized();
   return a;
 }
@@ -124,41 +128,58 @@ const std::vector<std::string>& view_names() {
 
 ViewDirection view_direction(const BarrierAxes& a, const std::string& name) {
   ViewDirection v;
-  const Vec3 z = Vec3::UnitZ();
-  // Screen-up for a camera direction: world +z when it is across the view, else the first
-  // usable fallback.
-  auto up_for = [&](const Vec3& to_camera, const Vec3& fallback) {
-    for (const Vec3& cand : {z, fallback, a.up, a.along, Vec3(Vec3::UnitX()), Vec3(Vec3::UnitY())}) {
+  const Vec3 up = -a.down;  // the world's up: the camera's up in every view but top
+  // Screen-up for a camera direction: the first candidate across the view.
+  auto up_for = [&](const Vec3& to_camera, std::initializer_list<Vec3> candidates) {
+    for (const Vec3& cand : candidates) {
+      const Vec3 u = perp(cand, to_camera);
+      if (u.squaredNorm() > 0) return u;
+    }
+    for (const Vec3& cand : {a.up, a.along, Vec3(Vec3::UnitX()), Vec3(Vec3::UnitY()), Vec3(Vec3::UnitZ())}) {
       const Vec3 u = perp(cand, to_camera);
       if (u.squaredNorm() > 0) return u;
     }
     return Vec3(Vec3::UnitZ());
   };
-  // Screen-right of the front view (up and normal are orthogonal by construction).
-  const Vec3 right = a.up.cross(a.normal).normalized();
+  // Facing the barrier horizontally from the impact side; a net lying across gravity is
+  // faced from where it stands out of its face (a.up is then horizontal).
+  Vec3 face = perp(a.normal, up);
+  if (face.squaredNorm() == 0) face = perp(a.up, up);
+  if (face.squaredNorm() == 0) face = perp(a.along.cross(up), up);
   if (name == "front") {
-    v.to_camera = a.normal;
-    v.up = a.up;
+    v.to_camera = face;
+    v.up = up_for(face, {up});
     v.parallel = true;
   } else if (name == "side") {
-    v.to_camera = right;
-    v.up = up_for(right, a.up);
+    // Along the barrier, horizontal; from the end that makes the impact run left to right
+    // (screen-right is up x to_camera), else from the +along end (as the dossier's figure).
+    Vec3 s = perp(a.along, up);
+    if (s.squaredNorm() == 0) s = perp(face.cross(up), up);
+    const double run = up.cross(s).dot(-a.normal);
+    if (std::abs(run) > 1e-6)
+      s = run > 0 ? s : Vec3(-s);
+    else
+      s = dominant_positive(s);
+    v.to_camera = s;
+    v.up = up_for(s, {up});
     v.parallel = true;
   } else if (name == "top") {
-    v.to_camera = z;
-    v.up = up_for(z, a.normal);
+    // From above: the impact side up the page, or for a net lying across gravity its face's
+    // outward direction (its ground or rock face at the bottom, as a front view of a field
+    // barrier).
+    v.to_camera = up;
+    v.up = up_for(up, {a.normal, a.up});
     v.parallel = true;
   } else if (name == "iso") {
-    // From the front, turned 30 degrees about the vertical and raised 30 degrees (a flat
-    // net: 35 degrees, seen from the bottom edge of its front view).
-    Vec3 h = perp(a.normal, z);
-    const bool flat = h.squaredNorm() == 0;
-    if (flat) h = perp(-a.up, z);
-    if (h.squaredNorm() == 0) h = Vec3::UnitY();
-    const Vec3 hr = z.cross(h).normalized();  // horizontal, to the right of the front view
-    const double az = 30 * std::numbers::pi / 180, el = (flat ? 35 : 30) * std::numbers::pi / 180;
-    v.to_camera = (std::cos(el) * (std::cos(az) * h - std::sin(az) * hr) + std::sin(el) * z).normalized();
-    v.up = up_for(v.to_camera, a.up);
+    // From the impact side, 30 degrees off the net's plane, tilted towards the net's in-plane
+    // up and turned 25 degrees along it: the camera looks down into the bag, which hangs
+    // below the net in the perspective (a drop rig: 30 degrees above the net, in front of its
+    // face; a field barrier: above its top, about 50 degrees above the horizon). Steeper, the
+    // bag hides under the net it hangs from.
+    const double beta = 30 * std::numbers::pi / 180, az = 25 * std::numbers::pi / 180;
+    v.to_camera =
+        (std::sin(beta) * a.normal + std::cos(beta) * (std::cos(az) * a.up + std::sin(az) * a.along)).normalized();
+    v.up = up_for(v.to_camera, {up, a.up});
     v.parallel = false;
   } else {
     std::string list;

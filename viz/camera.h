@@ -11,25 +11,38 @@
 namespace nf::viz {
 
 // The barrier's axes, from the first frame: centre [m], unit normal (pointing to where the
-// boulder comes from), unit "along" (longest in-plane extent) and the screen-up of a front
-// view (world +z projected into the plane, or the remaining in-plane axis for a flat net).
+// boulder comes from), unit "along" (longest in-plane extent), the in-plane axis "up" (the
+// world's up, against gravity, projected into the plane; for a net lying across gravity, as
+// in a drop rig, the direction out of the rock face: `outward`), and the world's down (the
+// scene's gravity): every view but top draws gravity straight down the page.
 struct BarrierAxes {
   Vec3 centre = Vec3::Zero();
   Vec3 normal = Vec3::UnitY();
   Vec3 along = Vec3::UnitX();
   Vec3 up = Vec3::UnitZ();
-  double size = 1;  // [m] diagonal of the nodes' bounding box (>= a small floor)
+  Vec3 down = -Vec3::UnitZ();  // unit, along the scene's gravity
+  double size = 1;             // [m] diagonal of the nodes' bounding box (>= a small floor)
 };
 
 // nodes: first-frame node positions [m]; boulder_start: first-frame boulder centres [m];
 // net: the nodes that span the barrier's plane (the ring nets' nodes, say: far anchors
-// would tilt a fit through every node); fewer than three: every node.
+// would tilt a fit through every node); fewer than three: every node. down: the scene's
+// gravity (any length; zero: -z). outward: where the barrier stands out of its ground or
+// rock face (its posts' base-to-head direction, say; zero: unknown), the side a camera
+// looks from when the net lies across gravity.
 BarrierAxes barrier_axes(const std::vector<Vec3>& nodes, const std::vector<Vec3>& boulder_start,
-                         const std::vector<int>& net = {});
+                         const std::vector<int>& net = {}, const Vec3& down = -Vec3::UnitZ(),
+                         const Vec3& outward = Vec3::Zero());
 
 // A view direction: unit vector from the scene to the camera, the camera's up, and the
-// projection. Presets: front (along the normal), side (along the barrier), top (from +z),
-// iso (front, raised and turned).
+// projection. The test's convention, as in the dossier's figures: gravity points straight
+// down the page in front, side and iso (the camera's up is against gravity); top looks down
+// along gravity.
+//   front  horizontal, facing the barrier from the impact side (a net lying across gravity:
+//          from where it stands out of its face, seeing the bag sag edge-on)
+//   side   horizontal, along the barrier (the impact runs left to right, or down)
+//   top    from above, against gravity
+//   iso    from the impact side, raised and turned, looking down into the bag
 struct ViewDirection {
   Vec3 to_camera = Vec3::UnitY();
   Vec3 up = Vec3::UnitZ();

@@ -83,7 +83,7 @@ double nice_ceil(double v) {
   // Four legend steps of a "nice" size.
   const double step = v / 4;
   const double p = std::pow(10.0, std::floor(std::log10(step)));
-  for (double m : {1.0, 2.0, 2.5, 5.0, 10.0})
+  for (double m : {1.0, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0, 6.0, 8.0, 10.0})
     if (m * p >= step * (1 - 1e-9)) return 4 * m * p;
   return 40 * p;
 }
@@ -99,7 +99,7 @@ int legend_decimals(double max) {
 }
 
 namespace {
-constexpr const char* kLegendTitle = "tension [kN]";
+constexpr const char* kLegendTitle = "force [kN]";
 constexpr int kLegendTitlePx = 17;  // at 720 p
 int font_px(int size_at_720, int height) {
   return std::max(8, static_cast<int>(std::lround(size_at_720 * height / 720.0)));
@@ -127,7 +127,7 @@ vtkSmartPointer<vtkLookupTable> force_lookup_table(double max) {
   }
   lut->SetTableRange(0, max > 0 ? max : 1);
   lut->SetBelowRangeColor(kViridis[0][0], kViridis[0][1], kViridis[0][2], 1);
-  lut->SetAboveRangeColor(kViridis[10][0], kViridis[10][1], kViridis[10][2], 1);
+  lut->SetAboveRangeColor(kAboveScale[0], kAboveScale[1], kAboveScale[2], 1);
   lut->UseBelowRangeColorOn();
   lut->UseAboveRangeColorOn();
   return lut;
@@ -375,9 +375,15 @@ void RunScene::build_text(vtkRenderer* ren, const SceneLook& look) {
   corner_->GetTextProperty()->SetVerticalJustificationToBottom();
   corner_->GetTextProperty()->SetJustificationToRight();
   corner_->SetPosition(0.985, 0.02);
+  // What the colour scale is, above the legend, right-aligned.
+  style(scale_note_, 14, false);
+  scale_note_->GetTextProperty()->SetJustificationToRight();
+  scale_note_->SetPosition(0.985, 0.975);
+  scale_note_->SetInput(look.scale_note.c_str());
   ren->AddActor2D(title_);
   ren->AddActor2D(stamp_);
   ren->AddActor2D(corner_);
+  if (!look.scale_note.empty()) ren->AddActor2D(scale_note_);
 
   legend_->SetLookupTable(lut_);
   legend_->SetTitle(kLegendTitle);
@@ -387,6 +393,8 @@ void RunScene::build_text(vtkRenderer* ren, const SceneLook& look) {
   legend_->SetLabelFormat(fmt);
   legend_->SetOrientationToVertical();
   legend_->SetDrawAnnotations(false);
+  // A swatch of the above-scale colour at the top of the bar.
+  legend_->SetDrawAboveRangeSwatch(true);
   legend_->SetUnconstrainedFontSize(true);
   legend_->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
   const double left = legend_left(look.width, look.height);
@@ -408,7 +416,7 @@ void RunScene::build_text(vtkRenderer* ren, const SceneLook& look) {
   corner_view_ = look.view;
 }
 
-void RunScene::update(int k) {
+void RunScene::update(int k, const std::string& note) {
   // Nodes: straight into the shared point array (Vec3 is three packed doubles).
   static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 must be three packed doubles");
   run_.positions(k, x_);
@@ -478,7 +486,7 @@ void RunScene::update(int k) {
                                 : "phase " + std::to_string(ph);
   char buf[256];
   std::snprintf(buf, sizeof buf, "t = %.3f s    phase: %s", t, phase.c_str());
-  stamp_->SetInput(buf);
+  stamp_->SetInput(note.empty() ? buf : (std::string(buf) + "\n" + note).c_str());
   std::snprintf(buf, sizeof buf, "frame %d / %d    view: %s", k, n_frames_ - 1, corner_view_.c_str());
   corner_->SetInput(buf);
 }

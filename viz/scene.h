@@ -10,7 +10,9 @@
 //   anchors                                            small dark spheres
 //   bodies                                             sphere or polyhedron mesh, placed;
 //                                                      hidden while parked far away
-//   text                                               scene name, t and phase, legend [kN]
+//   text                                               scene name, t and phase (and the
+//                                                      caller's note), legend [kN] with
+//                                                      what its scale is
 #include <array>
 #include <memory>
 #include <string>
@@ -34,19 +36,24 @@ class vtkTubeFilter;
 
 namespace nf::viz {
 
-// The smallest of 1, 2, 2.5, 5 x 10^k (times 4 legend steps) at or above v > 0.
+// The smallest of 1, 1.5, 2, 2.5, 3, 4, 5, 6, 8 x 10^k (times 4 legend steps) at or above
+// v > 0: round labels, never more than 1.5 times v.
 double nice_ceil(double v);
 // Decimals the legend labels of 0 .. max in four steps need.
 int legend_decimals(double max);
-// Perceptual colour scale (viridis) over [0, max].
+// Perceptual colour scale (viridis) over [0, max]; above max: kAboveScale (red).
 vtkSmartPointer<vtkLookupTable> force_lookup_table(double max);
 
 // Left edge of the colour legend, as a fraction of the picture width (its right edge is at
 // 0.985): wide enough for its title at the picture's font size. The scene keeps left of it.
 double legend_left(int width, int height);
 
+// The colour of forces above the scale's top (viridis ends in yellow; red reads as "more").
+inline constexpr double kAboveScale[3] = {0.86, 0.16, 0.13};
+
 struct SceneLook {
   double tension_max_kN = 1;       // top of the colour scale [kN]
+  std::string scale_note;          // what the scale is ("colour: 0-50 kN, ..."), above the legend
   double view_height = 1;          // [m] height of the picture at the focal point (for sizes)
   int width = 1280, height = 720;  // [px]
   std::string title;               // scene name
@@ -60,8 +67,9 @@ class RunScene {
   RunScene(const RunScene&) = delete;
   RunScene& operator=(const RunScene&) = delete;
 
-  // Reads frame k from the run file and updates the scene in place.
-  void update(int k);
+  // Reads frame k from the run file and updates the scene in place; note goes on the time
+  // stamp's second line.
+  void update(int k, const std::string& note = "");
 
  private:
   struct Post {
@@ -102,7 +110,7 @@ class RunScene {
   std::vector<Body> bodies_;
   std::unique_ptr<BoulderPresence> presence_;
 
-  vtkNew<vtkTextActor> title_, stamp_, corner_;
+  vtkNew<vtkTextActor> title_, stamp_, corner_, scale_note_;
   vtkNew<vtkScalarBarActor> legend_;
   std::string corner_view_;
 };

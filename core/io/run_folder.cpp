@@ -71,11 +71,11 @@ std::string command_of(long pid) {
 
 }  // namespace
 
-FolderLock::FolderLock(const std::string& dir) {
+FolderLock::FolderLock(const std::string& dir, bool shared) {
   // The lock is on the folder itself: no file is added to it.
   fd_ = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
   if (fd_ < 0) throw std::runtime_error(dir + ": cannot open the folder (" + std::strerror(errno) + ")");
-  if (::flock(fd_, LOCK_EX | LOCK_NB) == 0) return;
+  if (::flock(fd_, (shared ? LOCK_SH : LOCK_EX) | LOCK_NB) == 0) return;
   struct stat st {};
   const bool known = ::fstat(fd_, &st) == 0;
   ::close(fd_);

@@ -25,7 +25,9 @@ int remove_frame_images(const std::string& folder);
 class FolderLock {
  public:
   // Throws std::runtime_error naming the folder and the holder when it is locked.
-  explicit FolderLock(const std::string& dir);
+  // shared: a reader's lock (netfall compare): readers hold the folder together, and a
+  // command's exclusive lock and theirs exclude each other.
+  explicit FolderLock(const std::string& dir, bool shared = false);
   ~FolderLock();
   FolderLock(FolderLock&& o) noexcept : fd_(o.fd_) { o.fd_ = -1; }
   FolderLock(const FolderLock&) = delete;
