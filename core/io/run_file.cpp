@@ -15,6 +15,7 @@
 #include <chrono>
 
 #include <random>
+#include "base/hash.h"
 #include "io/h5_util.h"
 #include "io/run_schema.h"
 
@@ -200,13 +201,7 @@ struct RunWriter::Impl {
   }
 };
 
-std::string scene_hash_of(const std::string& text) {
-  uint64_t h = 1469598103934665603ull;
-  for (unsigned char c : text) h = (h ^ c) * 1099511628211ull;
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
-  return buf;
-}
+std::string scene_hash_of(const std::string& text) { return fnv1a_hex(text); }
 
 // [s] every phase to its full duration
 static double phases_duration(const Model& m) {

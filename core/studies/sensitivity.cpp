@@ -7,6 +7,7 @@
 #include <set>
 #include <stdexcept>
 
+#include "base/hash.h"
 #include "model/builder.h"
 #include "procedures/runner.h"
 #include "scene/reader.h"
@@ -23,13 +24,7 @@ double number_or(const nlohmann::json& j, const char* key, double def) {
 
 }  // namespace
 
-std::string text_hash(const std::string& text) {
-  uint64_t h = 14695981039346656037ull;
-  for (unsigned char c : text) h = (h ^ c) * 1099511628211ull;
-  char hex[17];
-  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
-  return hex;
-}
+std::string text_hash(const std::string& text) { return fnv1a_hex(text); }
 
 std::map<std::string, double> sensitivity_values(const nlohmann::json& summary) {
   std::map<std::string, double> v;
