@@ -58,8 +58,14 @@ hsize_t rows(hid_t file, const char* name) {
   return dims[0];
 }
 
+// Every per-frame dataset of run.h5 (io/run_schema.h).
+const std::vector<const char*> kFrameSets = {
+    h5::kFramesTime,           h5::kFramesPhase,        h5::kFramesPositions,       h5::kFramesBarTension,
+    h5::kFramesSegmentForce,   h5::kFramesBodyPosition, h5::kFramesBodyOrientation, h5::kFramesDissipatorElongation,
+    h5::kFramesAnchorReaction, h5::kFramesEnergy};
+
 // Cuts the datasets to n rows (those missing are skipped).
-void cut(hid_t file, std::initializer_list<const char*> names, hsize_t n, const std::string& path) {
+void cut(hid_t file, const std::vector<const char*>& names, hsize_t n, const std::string& path) {
   for (const char* name : names) {
     if (H5Lexists(file, name, H5P_DEFAULT) <= 0) continue;
     H5 d(H5Dopen2(file, name, H5P_DEFAULT), H5Dclose);
@@ -104,15 +110,10 @@ Recovered recover_run_file(const std::string& path) {
       fail(path, "cannot copy its groups");
     // Whole frames: the rows every frame dataset has (a kill between two appends leaves
     // some one row longer); whole sensor rows alike.
-    const hsize_t nf =
-        std::min({rows(dst.id, h5::kFramesTime), rows(dst.id, h5::kFramesPhase), rows(dst.id, h5::kFramesPositions),
-                  rows(dst.id, h5::kFramesBarTension), rows(dst.id, h5::kFramesSegmentForce),
-                  rows(dst.id, h5::kFramesBodyPosition), rows(dst.id, h5::kFramesBodyOrientation)});
+    hsize_t nf = ~hsize_t(0);
+    for (const char* name : kFrameSets) nf = std::min(nf, rows(dst.id, name));
     if (nf == ~hsize_t(0)) fail(path, "it has no frames");
-    cut(dst.id,
-        {h5::kFramesTime, h5::kFramesPhase, h5::kFramesPositions, h5::kFramesBarTension, h5::kFramesSegmentForce,
-         h5::kFramesBodyPosition, h5::kFramesBodyOrientation},
-        nf, path);
+    cut(dst.id, kFrameSets, nf, path);
     const hsize_t ns = std::min(rows(dst.id, h5::kSensorsTime), rows(dst.id, h5::kSensorsValues));
     if (ns != ~hsize_t(0)) cut(dst.id, {h5::kSensorsTime, h5::kSensorsValues}, ns, path);
   }
