@@ -109,8 +109,14 @@ int cmd_recover(const std::string& dir) {
     if (summary) {
       nlohmann::json j;
       j["status"] = "killed";
-      char msg[200];
-      std::snprintf(msg, sizeof msg, "the run was killed; recovered with its %d whole frames (to t = %.6g s)",
+      // A run.h5 its writer closed was not cut off by a kill: the run ended (on an error such
+      // as a full disk) without its summary.json, or the summary was removed since.
+      char msg[320];
+      std::snprintf(msg, sizeof msg,
+                    rec.was_open ? "the run was killed; recovered with its %d whole frames (to t = %.6g s)"
+                                 : "the run left no summary.json (its run.h5 was closed: the run ended on an error, "
+                                   "or the summary was removed); rebuilt from run.h5 with its %d whole frames (to t "
+                                   "= %.6g s)",
                     rec.frames, rec.t_last);
       j["message"] = msg;
       j["simulated_s"] = rec.t_last;
