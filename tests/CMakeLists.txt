@@ -31,6 +31,13 @@ foreach(src ${hard_tests})
   netfall_test(${n} ${src} LABELS hard TIMEOUT 600)
 endforeach()
 
+# Faults: signals, kills, two commands on a folder, full disk, read-only folder, damaged pairs (label `faults`, in CI).
+file(GLOB fault_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/faults/*_test.cpp)
+foreach(src ${fault_tests})
+  get_filename_component(n ${src} NAME_WE)
+  netfall_test(${n} ${src} LABELS faults TIMEOUT 300)
+endforeach()
+
 if(NETFALL_BENCH)
   find_package(benchmark QUIET)
   if(benchmark_FOUND)

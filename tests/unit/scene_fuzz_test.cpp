@@ -6,7 +6,8 @@
 // Mutants run in forked children, so a crash or a hang (a child silent for 30 s is
 // killed) is reported as a failure with its mutant, and the rest still run. Hand-written
 // scenes pin the message of each named error class and the bugs found; the command line
-// is checked for leaving no half-written run folder behind.
+// is checked for leaving no half-written run folder behind (signals, kills, locks and
+// damaged folders: tests/faults/).
 #include <dlfcn.h>
 #include <fcntl.h>
 #include <execinfo.h>
@@ -38,11 +39,12 @@
 #include "model/builder.h"
 #include "procedures/runner.h"
 #include "scene/reader.h"
+#include "faults/cli.h"
 
 namespace nf {
 namespace {
 
-namespace fs = std::filesystem;
+using namespace cli;
 using Clock = std::chrono::steady_clock;
 
 // [s] CPU time of this thread: the per-mutant budget is about the mutant's own cost, which
@@ -63,18 +65,6 @@ constexpr double kBudgetElements = 100000;
 constexpr double kWatchdogS = 30.0;  // a mutant this slow is a hang: its child is killed
 
 // ------------------------------------------------------------------ text helpers
-
-std::string read_file(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-void write_file(const fs::path& p, const std::string& text) {
-  std::ofstream out(p, std::ios::binary);
-  out << text;
-}
 
 // Printable form of arbitrary bytes, cut to ~max bytes.
 std::string show(const std::string& s, size_t max = 2048) {
@@ -1797,52 +1787,6 @@ TEST(SceneFuzzRegression, ManyErrorsAreCapped) {
 
 // ------------------------------------------------------------------ command line
 
-struct TempDir {
-  std::string path;
-  TempDir() {
-    char t[] = "/tmp/nf_scene_fuzz_XXXXXX";
-    const char* p = ::mkdtemp(t);
-    EXPECT_NE(p, nullptr);
-    path = p ? p : "/tmp";
-  }
-  ~TempDir() {
-    std::error_code ec;
-    if (path != "/tmp") fs::remove_all(path, ec);
-  }
-};
-
-std::string sh_quote(const std::string& s) {
-  std::string o = "'";
-  for (char c : s) o += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return o + "'";
-}
-
-struct CmdResult {
-  int rc = -1;
-  std::string out, err;
-};
-
-CmdResult netfall(const std::string& dir, const std::string& args) {
-  const std::string o = dir + "/stdout.txt", e = dir + "/stderr.txt";
-  const std::string cmd = sh_quote(NETFALL_BIN) + " " + args + " >" + sh_quote(o) + " 2>" + sh_quote(e);
-  const int st = std::system(cmd.c_str());
-  CmdResult r;
-  r.rc = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + (WIFSIGNALED(st) ? WTERMSIG(st) : 0);
-  r.out = read_file(o);
-  r.err = read_file(e);
-  fs::remove(o);
-  fs::remove(e);
-  return r;
-}
-
-// name -> contents of every file below dir.
-std::map<std::string, std::string> snapshot(const fs::path& dir) {
-  std::map<std::string, std::string> m;
-  for (const auto& e : fs::recursive_directory_iterator(dir))
-    m[fs::relative(e.path(), dir).string()] = e.is_regular_file() ? read_file(e.path()) : "<dir>";
-  return m;
-}
-
 const std::string kQuick = R"([solver]
 dt = 1e-4
 
@@ -1947,91 +1891,12 @@ TEST(SceneCli, EveryDocumentedExitCode) {
             std::string::npos);
 }
 
-// A long run started in the background (fork + exec, its output to files in dir); its pid.
-pid_t start_netfall(const std::string& dir, const std::vector<std::string>& args) {
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    const int out = ::open((dir + "/bg_stderr.txt").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    ::dup2(out, STDERR_FILENO);
-    ::dup2(out, STDOUT_FILENO);
-    std::vector<char*> argv{const_cast<char*>(NETFALL_BIN)};
-    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    ::execv(NETFALL_BIN, argv.data());
-    ::_exit(127);
-  }
-  return pid;
-}
-
-// Waits (at most 60 s) until file exists and holds text.
-bool wait_for(const std::string& file, const std::string& text) {
-  for (int k = 0; k < 600; ++k) {
-    if (read_file(file).find(text) != std::string::npos) return true;
-    ::usleep(100000);
-  }
-  return false;
-}
-
-// A grid that takes minutes to run: long enough to be stopped or locked against.
-const std::string kLong = R"([solver]
-dt = 1e-5
-[[cable_grid]]
-name = "g"
-origin = [0.0, 0.0, 0.0]
-edge_u = [4.0, 0.0, 0.0]
-edge_v = [0.0, 4.0, 0.0]
-cells_u = 60
-cells_v = 60
-diameter = 0.004
-[[phase]]
-name = "long"
-duration = 100.0
-)";
-
-// SIGINT and SIGTERM end the run at the next step: exit 130 / 143, run.h5 readable and
-// summary.json written with status "stopped" and the time reached; the folder is locked
-// against a second command meanwhile, naming the holder's pid, and nothing is added to it.
-TEST(SceneCli, SignalsStopTheRunCleanlyAndTheFolderIsLocked) {
-  TempDir tmp;
-  const std::string scene = tmp.path + "/long.toml";
-  write_file(scene, kLong);
-  for (const int sig : {SIGINT, SIGTERM}) {
-    SCOPED_TRACE(strsignal(sig));
-    const std::string out = tmp.path + "/run_" + std::to_string(sig);
-    const pid_t pid = start_netfall(tmp.path, {"run", scene, "--quiet", "--out", out});
-    ASSERT_TRUE(wait_for(out + "/run.h5", "HDF")) << read_file(tmp.path + "/bg_stderr.txt");
-    // A second command on the same folder is refused, naming the first.
-    const CmdResult second = netfall(tmp.path, "run " + sh_quote(scene) + " --quiet --force --out " + sh_quote(out));
-    EXPECT_EQ(second.rc, 4) << second.err;
-    EXPECT_NE(second.err.find("in use by pid " + std::to_string(pid) + " ("), std::string::npos) << second.err;
-    const CmdResult rep = netfall(tmp.path, "report " + sh_quote(out));
-    EXPECT_EQ(rep.rc, 4) << rep.err;
-    ::usleep(300000);
-    ASSERT_EQ(::kill(pid, sig), 0);
-    int st = 0;
-    ASSERT_EQ(::waitpid(pid, &st, 0), pid);
-    ASSERT_TRUE(WIFEXITED(st)) << "killed by signal " << (WIFSIGNALED(st) ? WTERMSIG(st) : 0);
-    EXPECT_EQ(WEXITSTATUS(st), 128 + sig) << read_file(tmp.path + "/bg_stderr.txt");
-    const std::string summary = read_file(out + "/summary.json");
-    EXPECT_NE(summary.find("\"status\": \"stopped\""), std::string::npos) << summary.substr(0, 400);
-    EXPECT_NE(summary.find("stopped by signal " + std::to_string(sig)), std::string::npos);
-    EXPECT_TRUE(fs::exists(out + "/run.xdmf"));
-    for (const auto& e : fs::directory_iterator(out))
-      EXPECT_TRUE(e.path().filename() == "run.h5" || e.path().filename() == "run.xdmf" ||
-                  e.path().filename() == "summary.json")
-          << "unexpected " << e.path();
-    // The folder is free again, and its run still opens.
-    const CmdResult check = netfall(tmp.path, "check " + sh_quote(scene));
-    EXPECT_EQ(check.rc, 0) << check.err;
-  }
-}
-
 // A scene whose run.h5 would fill a disk is refused by check and run, naming the estimate;
 // output.max_size_gb raises the limit.
 TEST(SceneCli, OutputSizeGuard) {
   TempDir tmp;
   const std::string scene = tmp.path + "/big.toml", out = tmp.path + "/run_big";
-  std::string big = edit(edit(kLong, "cells_u = 60", "cells_u = 200"), "cells_v = 60", "cells_v = 200");
+  std::string big = edit(edit(kLongGrid, "cells_u = 60", "cells_u = 200"), "cells_v = 60", "cells_v = 200");
   big = edit(edit(big, "edge_u = [4.0, 0.0, 0.0]", "edge_u = [40.0, 0.0, 0.0]"), "edge_v = [0.0, 4.0, 0.0]",
              "edge_v = [0.0, 40.0, 0.0]");  // 0.2 m cells: the step of 1e-5 s stays stable
   write_file(scene, big);
@@ -2045,51 +1910,6 @@ TEST(SceneCli, OutputSizeGuard) {
   EXPECT_FALSE(fs::exists(out));
   const CmdResult ok = netfall(tmp.path, "check " + sh_quote(scene) + " --set output.max_size_gb=1000");
   EXPECT_EQ(ok.rc, 0) << ok.err;
-}
-
-// Killed with SIGKILL at random times, a run's folder is made whole by netfall recover:
-// run.h5 opens with h5py and h5dump (no SWMR), holds only whole frames, and summary.json
-// says "killed".
-TEST(SceneCli, RecoverAfterSigkillAtRandomTimes) {
-  TempDir tmp;
-  const std::string scene = tmp.path + "/long.toml";
-  write_file(scene, kLong);
-  std::mt19937 rng(20261218u);
-  std::uniform_int_distribution<int> wait_ms(150, 1200);
-  const int kills = 20;
-  for (int k = 0; k < kills; ++k) {
-    const std::string out = tmp.path + "/run_" + std::to_string(k);
-    const pid_t pid = start_netfall(tmp.path, {"run", scene, "--quiet", "--out", out});
-    ASSERT_TRUE(wait_for(out + "/run.h5", "HDF")) << read_file(tmp.path + "/bg_stderr.txt");
-    ::usleep(1000 * wait_ms(rng));
-    ::kill(pid, SIGKILL);
-    int st = 0;
-    ::waitpid(pid, &st, 0);
-    const CmdResult r = netfall(tmp.path, "recover " + sh_quote(out));
-    ASSERT_EQ(r.rc, 0) << "kill " << k << ": " << r.err;
-    EXPECT_NE(read_file(out + "/summary.json").find("\"status\": \"killed\""), std::string::npos) << k;
-    EXPECT_EQ(netfall(tmp.path, "recover " + sh_quote(out)).rc, 0) << "a second recover changes nothing";
-    const int h5dump = std::system(("h5dump -H " + sh_quote(out + "/run.h5") + " > /dev/null 2>&1").c_str());
-    EXPECT_TRUE(WIFEXITED(h5dump) && WEXITSTATUS(h5dump) == 0) << "h5dump refuses recovered file " << k;
-  }
-  // h5py (no SWMR): every frame dataset has the same whole rows, times increase.
-  const std::string py = tmp.path + "/check.py";
-  write_file(py, R"(import sys, h5py, numpy as np
-bad = 0
-for d in sys.argv[1:]:
-    with h5py.File(d + "/run.h5", "r") as f:
-        fr = f["frames"]
-        n = {k: fr[k].shape[0] for k in fr}
-        t = fr["time"][:]
-        if len(set(n.values())) != 1 or len(t) == 0 or not np.all(np.diff(t) > 0) or not np.isfinite(fr["positions"][-1]).all():
-            print("bad", d, n); bad += 1
-print("checked", len(sys.argv) - 1, "bad", bad)
-sys.exit(1 if bad else 0)
-)");
-  std::string cmd = "/usr/bin/python3 " + sh_quote(py);
-  for (int k = 0; k < kills; ++k) cmd += " " + sh_quote(tmp.path + "/run_" + std::to_string(k));
-  const int rc = std::system((cmd + " > " + sh_quote(tmp.path + "/py.txt") + " 2>&1").c_str());
-  EXPECT_TRUE(WIFEXITED(rc) && WEXITSTATUS(rc) == 0) << read_file(tmp.path + "/py.txt");
 }
 
 // --help shows each option's default, and certify's help says what it does without [test].
