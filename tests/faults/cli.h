@@ -162,8 +162,9 @@ inline std::string what_changed(const std::map<std::string, std::string>& before
   return d;
 }
 
-// A grid that takes about an hour to run (some 30 ms of simulated time per second): long
-// enough to be stopped, killed or locked against; about 180 kB per frame in run.h5.
+// A grid whose 100 s of simulated time take longer than any test (0.2 s per second of wall
+// time on an idle core): long enough to be stopped, killed or locked against; about 180 kB
+// per frame in run.h5.
 inline const std::string kLongGrid = R"([solver]
 dt = 1e-5
 [[cable_grid]]

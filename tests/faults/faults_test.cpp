@@ -365,15 +365,16 @@ TEST(Faults, FullDiskRefusedUpFront) {
 // claiming completion, and report refuses the folder.
 TEST(Faults, DiskFillsDuringTheRun) {
   TempDir tmp("nf_faults");
-  Tmpfs disk(tmp.path + "/disk", "64m");
+  Tmpfs disk(tmp.path + "/disk", "96m");
   MOUNT_OR_SKIP(disk);
   const std::string scene = tmp.path + "/grid.toml", out = disk.dir + "/run", log = tmp.path + "/run.log";
-  write_file(scene, long_grid("0.2"));  // seconds of writing; its estimate fits in the 64 MB
+  write_file(scene, long_grid("0.4"));  // seconds of writing (31 MB); its estimate fits in the 96 MB
   Background run(log, {"run", scene, "--quiet", "--out", out});
   ASSERT_TRUE(wait_for(out + "/run.h5", "HDF")) << read_file(log);
   ASSERT_GT(fill_disk(disk.dir), 0);
   const int rc = run.wait();
   const std::string err = read_file(log);
+  ASSERT_NE(rc, 0) << "the run ended before the disk was full: give it a longer duration (and a larger tmpfs)";
   EXPECT_EQ(rc, 4) << err;
   EXPECT_NE(err.find(out + "/run.h5"), std::string::npos) << err;
   EXPECT_NE(err.find("No space left on device"), std::string::npos) << err;
