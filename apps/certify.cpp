@@ -233,7 +233,7 @@ int cmd_certify(const std::string& scene, const std::string& test, double energy
   std::optional<FolderLock> lock;  // for the run, the key frames and the dossiers
   try {
     lock.emplace(lock_run_folder(out));
-    prepare_run_folder(out, force);
+    prepare_run_folder(out, force, estimate_run_bytes(m));
     TerminalProgress progress(quiet, m);
     RunOptions opt;
     opt.out_dir = out;

@@ -67,7 +67,7 @@ int cmd_run(const std::string& scene, std::string out, const std::vector<std::st
   nf::app::StopOnSignals stop;
   try {
     const nf::FolderLock lock = nf::lock_run_folder(out);
-    nf::prepare_run_folder(out, force);
+    nf::prepare_run_folder(out, force, nf::estimate_run_bytes(m));
     nf::app::TerminalProgress progress(quiet, m);
     nf::RunOptions opt;
     opt.out_dir = out;

@@ -9,6 +9,9 @@
 #include <memory>
 
 #include <sys/statvfs.h>
+#include <unistd.h>
+
+#include <cerrno>
 
 #include "io/export_csv.h"
 #include "io/json_file.h"
@@ -46,14 +49,45 @@ uint64_t state_hash(const State& s) {
   return h;
 }
 
-void prepare_run_folder(const std::string& dir, bool force) {
+namespace {
+
+// Throws when the file system holding dir has less room than need_bytes, counting the
+// files a run --force there would replace as room.
+void check_room(const std::string& dir, double need_bytes) {
+  struct statvfs fs_info {};
+  if (need_bytes <= 0 || ::statvfs(dir.c_str(), &fs_info) != 0) return;
+  double room = static_cast<double>(fs_info.f_bavail) * static_cast<double>(fs_info.f_frsize);
+  std::error_code ec;
+  for (const char* f : kRunFiles) {
+    const auto size = fs::file_size(fs::path(dir) / f, ec);
+    if (!ec) room += static_cast<double>(size);
+  }
+  if (need_bytes <= room) return;
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "the run needs up to %.3g GB and the disk has %.3g GB free", need_bytes / 1e9,
+                room / 1e9);
+  throw std::runtime_error(dir + ": " + buf);
+}
+
+}  // namespace
+
+void prepare_run_folder(const std::string& dir, bool force, double need_bytes) {
   std::error_code ec;
   if (fs::exists(dir, ec)) {
     if (!fs::is_directory(dir, ec)) throw std::runtime_error(dir + ": exists and is not a folder");
     if (!fs::is_empty(dir, ec)) {
       if (!force) throw std::runtime_error(dir + ": folder exists and is not empty; use --force to overwrite it");
+      // A run refused for want of room or of write access leaves the older run as it was:
+      // removing what can be removed and rewriting the rest in place would mix two runs.
+      if (::access(dir.c_str(), W_OK) != 0)
+        throw std::runtime_error(dir + ": cannot write in the folder (" + std::strerror(errno) + ")");
+      check_room(dir, need_bytes);
       // Only what a run writes is removed: a user's other files stay (io/run_folder.h).
-      for (const char* f : kRunFiles) fs::remove(fs::path(dir) / f, ec);
+      for (const char* f : kRunFiles) {
+        const fs::path p = fs::path(dir) / f;
+        if (!fs::remove(p, ec) && ec)
+          throw std::runtime_error(p.string() + ": cannot remove it (" + ec.message() + ")");
+      }
       for (const char* sub : kImageFolders) remove_frame_images((fs::path(dir) / sub).string());
       remove_export_files(dir);
     }
@@ -515,17 +549,7 @@ RunResult run(const Model& m, const RunOptions& opt) {
   c.run_id = new_run_id();
   if (!opt.out_dir.empty()) {
     // Refuse a run the disk cannot hold, before writing anything.
-    struct statvfs fs_info {};
-    const double need = estimate_run_bytes(m);
-    if (::statvfs(opt.out_dir.c_str(), &fs_info) == 0) {
-      const double room = static_cast<double>(fs_info.f_bavail) * static_cast<double>(fs_info.f_frsize);
-      if (need > room) {
-        char buf[256];
-        std::snprintf(buf, sizeof buf, "the run needs up to %.3g GB and the disk has %.3g GB free", need / 1e9,
-                      room / 1e9);
-        throw std::runtime_error(opt.out_dir + ": " + buf);
-      }
-    }
+    check_room(opt.out_dir, estimate_run_bytes(m));
   }
   if (!opt.out_dir.empty())
     out = std::make_unique<RunWriter>((dir / "run.h5").string(), m, kVersion, kRevision, c.run_id);

@@ -40,8 +40,10 @@ struct RunResult {
 RunResult run(const Model& m, const RunOptions& opt);
 
 // Makes DIR ready for a run: refuses an existing non-empty folder unless force, in which
-// case the previous run's files are removed. Throws std::runtime_error.
-void prepare_run_folder(const std::string& dir, bool force);
+// case the previous run's files are removed; before removing anything, refuses a folder it
+// cannot write and a disk with less room than need_bytes (the run's estimate, 0: no check).
+// Throws std::runtime_error.
+void prepare_run_folder(const std::string& dir, bool force, double need_bytes = 0);
 
 // Hash of the dynamic state (FNV-1a over positions, velocities, forces, bodies): equal
 // hashes mean bit-identical runs.

@@ -356,8 +356,7 @@ TEST(Faults, FullDiskRefusedUpFront) {
   EXPECT_EQ(f.rc, 4) << f.err;
   EXPECT_NE(f.err.find(old + ": the run needs up to "), std::string::npos) << f.err;
   EXPECT_EQ(what_changed(before, snapshot(old)), "")
-      << "KNOWN DEFECT: a run --force refused for lack of room has already removed the older run "
-         "(core/procedures/runner.cpp: prepare_run_folder runs before the room check in run())";
+      << "a run --force refused for lack of room must leave the older run as it was";
 }
 
 // The disk fills while the run writes (another program takes the room the estimate counted
@@ -436,12 +435,7 @@ void refused_in_read_only_folder(const std::string& tmp, const std::string& out,
     EXPECT_EQ(r.rc, 4) << args << "\n" << r.err;
     EXPECT_NE(r.err.find(out), std::string::npos) << args << "\n" << r.err;  // the folder or a file in it
     EXPECT_NE(r.err.find(reason), std::string::npos) << args << "\n" << r.err;
-    EXPECT_EQ(what_changed(before, snapshot(out)), "")
-        << args << " changed the files of the read-only folder"
-        << (args == run && reason == "Permission denied"
-                ? "\nKNOWN DEFECT: prepare_run_folder (core/procedures/runner.cpp) ignores its failed removals, "
-                  "and the run then rewrites the old run.h5 in place (its mode is still 644)"
-                : "");
+    EXPECT_EQ(what_changed(before, snapshot(out)), "") << args << " changed the files of the read-only folder";
   }
 }
 
