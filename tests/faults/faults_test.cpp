@@ -460,6 +460,11 @@ TEST(Faults, FolderWithoutWritePermissionIsLeftAsItIs) {
     if (std::system("command -v setpriv > /dev/null 2>&1") != 0)
       GTEST_SKIP() << "as root a folder's mode stops nothing, and setpriv (util-linux) is missing to run as nobody";
     as = "setpriv --reuid=65534 --regid=65534 --clear-groups ";
+    // A checkout under a folder nobody cannot enter (/root) leaves nobody without the program.
+    if (std::system(
+            (as + "test -x " + sh_quote(NETFALL_BIN) + " -a -r " + sh_quote(kScenes + "free_fall.toml")).c_str()) != 0)
+      GTEST_SKIP() << "as root a folder's mode stops nothing, and nobody cannot run " << NETFALL_BIN
+                   << " from here (a parent folder closed to other users)";
     fs::permissions(tmp.path, fs::perms::all & ~fs::perms::group_write & ~fs::perms::others_write);
   }
   const std::string out = tmp.path + "/run";
