@@ -17,7 +17,9 @@
 #include <limits>
 #include <stdexcept>
 
+#include "io/export_csv.h"
 #include "io/frame_mesh.h"
+#include "io/run_schema.h"
 #include "io/json_file.h"
 #include "io/run_file.h"
 
@@ -86,8 +88,7 @@ int export_vtk(const std::string& h5_path, const std::string& out_dir, int every
   // A previous export's frames go (another --every would leave a mixed series); nothing else.
   if (fs::is_directory(vtk_dir, ec))
     for (const auto& e : fs::directory_iterator(vtk_dir, ec)) {
-      const std::string n = e.path().filename().string();
-      if (n.size() == 15 && n.rfind("frame_", 0) == 0 && n.compare(11, 4, ".vtp") == 0) fs::remove(e.path(), ec);
+      if (is_vtk_frame(e.path().filename().string())) fs::remove(e.path(), ec);
     }
   fs::create_directories(vtk_dir, ec);
   if (ec) throw std::runtime_error(vtk_dir.string() + ": cannot create the folder (" + ec.message() + ")");
@@ -115,7 +116,7 @@ int export_vtk(const std::string& h5_path, const std::string& out_dir, int every
     for (int i = 0; i < nv; ++i) pts->SetPoint(nn + i, bpts.data() + (static_cast<size_t>(k) * nv + i) * 3);
     pts->Modified();
     if (c.n_force > 0) {
-      if (c.force == "/frames/segment_force")
+      if (c.force == h5::kFramesSegmentForce)
         r.segment_force(k, f);
       else
         r.bar_tension(k, f);

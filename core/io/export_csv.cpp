@@ -117,15 +117,14 @@ void phases_csv(const RunReader& r, std::ostream& o) {
       << num(phases[k].t_start) << ',' << num(phases[k].t_end) << ',' << phases[k].steps << '\n';
 }
 
-// frame_NNNNN.vtp (export_vtk's names).
+}  // namespace
+
 bool is_vtk_frame(const std::string& n) {
   if (n.size() != 15 || n.rfind("frame_", 0) != 0 || n.compare(11, 4, ".vtp") != 0) return false;
   for (size_t i = 6; i < 11; ++i)
     if (!std::isdigit(static_cast<unsigned char>(n[i]))) return false;
   return true;
 }
-
-}  // namespace
 
 void remove_export_files(const std::string& run_dir) {
   std::error_code ec;

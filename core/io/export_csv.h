@@ -24,5 +24,7 @@ std::vector<std::string> export_csv(const std::string& h5_path, const std::strin
 inline constexpr const char* kExportFiles[] = {"sensors.csv", "devices.csv", "anchors.csv",
                                                "energy.csv",  "phases.csv",  "run.pvd"};
 void remove_export_files(const std::string& run_dir);
+// A name export --vtk writes into vtk/: frame_NNNNN.vtp.
+bool is_vtk_frame(const std::string& file_name);
 
 }  // namespace nf

@@ -123,4 +123,9 @@ Id make_group(hid_t loc, const std::string& file, const std::string& name) {
       H5Gclose);
 }
 
+void write_units(hid_t loc, const std::string& file, const std::string& path, const char* units) {
+  Id o(check(H5Oopen(loc, path.c_str(), H5P_DEFAULT), file, "cannot open " + path), H5Oclose);
+  write_attr_string(o.get(), file, "units", units);
+}
+
 }  // namespace nf::h5util

@@ -63,5 +63,7 @@ void write_strings(hid_t loc, const std::string& file, const std::string& name, 
 void write_ints(hid_t loc, const std::string& file, const std::string& name, const std::vector<int>& v);
 void write_doubles(hid_t loc, const std::string& file, const std::string& name, const std::vector<double>& v);
 Id make_group(hid_t loc, const std::string& file, const std::string& name);
+// The "units" attribute of the object at path (relative to loc).
+void write_units(hid_t loc, const std::string& file, const std::string& path, const char* units);
 
 }  // namespace nf::h5util

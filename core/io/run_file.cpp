@@ -275,11 +275,9 @@ void write_element_names(hid_t root, const std::string& f, const Model& m) {
 }
 
 // Every dataset's "units" attribute (run_schema.h's kUnits; the bodies' own datasets).
-void write_units(hid_t root, const std::string& f, int n_body) {
+void write_every_units(hid_t root, const std::string& f, int n_body) {
   auto put = [&](const std::string& path, const char* units) {
-    if (H5Lexists(root, path.c_str(), H5P_DEFAULT) <= 0) return;
-    Id d(check(H5Oopen(root, path.c_str(), H5P_DEFAULT), f, "cannot open " + path), H5Oclose);
-    write_attr_string(d.get(), f, "units", units);
+    if (H5Lexists(root, path.c_str(), H5P_DEFAULT) > 0) h5util::write_units(root, f, path, units);
   };
   for (const h5::DatasetUnit& u : h5::kUnits) put(u.path, u.units);
   for (int i = 0; i < n_body; ++i) {
@@ -495,7 +493,7 @@ RunWriter::RunWriter(const std::string& path, const Model& m, const std::string&
   w.phase_mem_type = phase_type();
   w.phases = make_extendible(root, f, h5::kPhases, w.phase_mem_type.get(), w.phase_mem_type.get(), {}, 16, 1);
 
-  write_units(root, f, w.n_body);
+  write_every_units(root, f, w.n_body);
   check_status(H5Fstart_swmr_write(root), f, "cannot start SWMR writing");
 }
 

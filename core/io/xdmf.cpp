@@ -67,11 +67,6 @@ void map_row(hid_t dcpl, hid_t vspace, int rank, hsize_t v0, const char* source,
                std::string("cannot map a view onto ") + source);
 }
 
-void set_units(hid_t g, const char* name, const char* units, const std::string& file) {
-  Id d(check(H5Oopen(g, name, H5P_DEFAULT), file, std::string("cannot open /xdmf/") + name), H5Oclose);
-  write_attr_string(d.get(), file, "units", units);
-}
-
 // /xdmf/<array>/<k> for every frame: the virtual datasets the index points at.
 void write_views(const std::string& h5_path, const FrameMesh& c, const std::vector<double>& bpts, int nf, int nn,
                  const char* force, const std::vector<int64_t>& pos_shape, const std::vector<int64_t>& force_shape) {
@@ -91,8 +86,8 @@ void write_views(const std::string& h5_path, const FrameMesh& c, const std::vect
   write_array(g.get(), h5_path, "body_points", {static_cast<hsize_t>(nf), nv, 3}, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
               bpts.data());
   for (const char* d : {"topology", "element_kind", "element", "element_kind_names"})
-    set_units(g.get(), d, "-", h5_path);
-  set_units(g.get(), "body_points", "m", h5_path);
+    write_units(g.get(), h5_path, d, "-");
+  write_units(g.get(), h5_path, "body_points", "m");
   Id gp = make_group(g.get(), h5_path, "points"), gf = make_group(g.get(), h5_path, "force");
   const std::vector<int64_t> body_shape{nf, static_cast<int64_t>(nv), 3};
   const float nan = std::numeric_limits<float>::quiet_NaN();
