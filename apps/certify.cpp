@@ -251,6 +251,12 @@ int cmd_certify(const std::string& scene, const std::string& test, double energy
                  r.message.c_str(), out.c_str(), out.c_str());
     return stop.exit_code();
   }
+  if (!r.unstable && !r.completed) {
+    // (a launch into the barrier: nothing to certify)
+    std::fprintf(stderr, "netfall certify: %s; summary.json (status \"stopped\") is in %s/\n", r.message.c_str(),
+                 out.c_str());
+    return 1;
+  }
   if (r.unstable) std::fprintf(stderr, "netfall certify: %s (the dossier reports it)\n", r.message.c_str());
   bool failed = false;
   try {

@@ -96,6 +96,11 @@ int cmd_run(const std::string& scene, std::string out, const std::vector<std::st
                  r.message.c_str(), out.c_str());
     return kExitUnstable;
   }
+  if (!r.completed) {  // a launch into the barrier
+    std::fprintf(stderr, "netfall run: %s; the frames so far and summary.json (status \"stopped\") are in %s/\n",
+                 r.message.c_str(), out.c_str());
+    return kExitScene;
+  }
   // Where the physics left the models' range (ruptures, stroke, block through): always said.
   if (j.contains("warnings"))
     for (const auto& w : j["warnings"])
@@ -224,8 +229,9 @@ int main(int argc, char** argv) {
 
   std::vector<std::string> compare_dirs;
   std::string compare_out;
-  CLI::App* compare = app.add_subcommand("compare", "headline results of run folders side by side, and an HTML page "
-                                                    "with their time histories overlaid");
+  CLI::App* compare = app.add_subcommand("compare",
+                                         "headline results of run folders side by side, and an HTML page "
+                                         "with their time histories overlaid");
   compare->add_option("dirs", compare_dirs, "run folders (at least two; differences are to the first)")->required();
   compare->add_option("--out", compare_out, "HTML page, or a folder for FOLDER/compare.html (default: ./compare.html)");
 

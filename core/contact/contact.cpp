@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 namespace nf::contact {
 
@@ -11,40 +12,42 @@ namespace {
 // rebuilt less often (a build tests every primitive) but test more primitives each step.
 constexpr double kContactSkin = 0.2;
 
-ContactLaw read_law(Table& t, double def_k) {
+// [m] The default line penalty is the point penalty over this length of rope: a ring side
+// (0.2-0.25 m) lying on a face is then about twice as stiff as one point contact.
+constexpr double kLinePenaltyLength = 0.1;
+
+ContactLaw read_law(Table& t, double def_k, bool lines) {
   ContactLaw L;
-  L.stiffness = t.number("stiffness", def_k, Range::open_closed(0, 1e12));            // [N/m]
-  L.damping_ratio = t.number("damping_ratio", 0.0, Range::closed(0, 10));             // [-]
-  L.friction = t.number("friction", 0.5, Range::non_negative());                      // [-]
-  L.tangential_ratio = t.number("tangential_ratio", 0.5, Range::open_closed(0, 10));  // [-]
+  L.stiffness = t.number("stiffness", def_k, Range::open_closed(0, 1e12));  // [N/m]
+  if (lines)
+    L.line_stiffness =
+        t.number("line_stiffness", L.stiffness / kLinePenaltyLength, Range::open_closed(0, 1e13));  // [N/m^2]
+  L.damping_ratio = t.number("damping_ratio", 0.0, Range::closed(0, 10));                           // [-]
+  L.friction = t.number("friction", 0.5, Range::non_negative());                                    // [-]
+  L.tangential_ratio = t.number("tangential_ratio", 0.5, Range::open_closed(0, 10));                // [-]
   return L;
 }
 
-// One penalty contact. delta [m] > 0, N the generalised normal pointing from the body to
-// the deformable side (|N| <= 1), vrel [m/s] velocity of that side relative to the body
-// at the contact point, meff [kg]. Returns the force on the deformable side [N].
-inline Vec3 penalty(const ContactLaw& L, bool friction, double delta, const Vec3& N, const Vec3& vrel, double meff,
-                    Vec3& u, double dt, State& s, double& elastic) {
-  const double nn = N.norm();
-  const Vec3 n = N / nn;
+// The dashpot and the friction spring of one contact at its point, on top of its elastic
+// normal force fe [N] >= 0 along n (unit, from the body to the deformable side). vrel [m/s]
+// velocity of that side relative to the body at the point, meff [kg]. Returns their force
+// on the deformable side [N]; the total normal force fe + dashpot stays >= 0.
+inline Vec3 dissipative(const ContactLaw& L, bool friction, double fe, const Vec3& n, const Vec3& vrel, double meff,
+                        Vec3& u, double dt, State& s, double& elastic) {
   const double k = L.stiffness;
   const double c = 2 * L.damping_ratio * std::sqrt(k * meff);
-  const double rate = -N.dot(vrel);  // [m/s] d(delta)/dt
-  double fn = k * delta + c * rate;  // along N
-  if (fn < 0) fn = 0;
-  // Dashpot work, and the spring energy lost when the force is clipped at zero.
-  s.energy.contact_damping += (fn - k * delta) * rate * dt;
-  elastic += 0.5 * k * delta * delta;
-  Vec3 F = fn * N;
+  const double rate = -n.dot(vrel);           // [m/s] d(delta)/dt
+  const double fd = std::max(c * rate, -fe);  // [N] dashpot, clipped
+  s.energy.contact_damping += fd * rate * dt;
+  Vec3 F = fd * n;
   if (friction && L.friction > 0) {
     const double kt = L.tangential_ratio * k;
-    const double fn_mag = fn * nn;
     u -= u.dot(n) * n;  // keep the spring in the current tangent plane
     const double u_old = u.norm();
     const Vec3 vt = vrel - vrel.dot(n) * n;
     u += vt * dt;
     const double ulen = u.norm();
-    const double cap = L.friction * fn_mag / kt;
+    const double cap = L.friction * (fe + fd) / kt;
     if (ulen > cap) {
       // Slip: the spring stays at the Coulomb limit; the slip's work is dissipated, at the
       // mean of the old and new spring force (the integrator's work over the step).
@@ -55,6 +58,15 @@ inline Vec3 penalty(const ContactLaw& L, bool friction, double delta, const Vec3
     elastic += 0.5 * kt * u.squaredNorm();
   }
   return F;
+}
+
+// A point's penalty contact: delta [m] > 0 along the unit normal n. Returns the force on
+// the deformable side [N].
+inline Vec3 point_penalty(const ContactLaw& L, bool friction, double delta, const Vec3& n, const Vec3& vrel,
+                          double meff, Vec3& u, double dt, State& s, double& elastic) {
+  const double fe = L.stiffness * delta;
+  elastic += 0.5 * L.stiffness * delta * delta;
+  return fe * n + dissipative(L, friction, fe, n, vrel, meff, u, dt, s, elastic);
 }
 
 // Ends a contact: its tangential spring energy is dissipated, not lost from the ledger.
@@ -118,9 +130,101 @@ double segment_depth(const Shape& sh, const Vec3& a, const Vec3& b, double& t, V
   return al[k] + be[k] * t;
 }
 
+namespace {
+
+// Adds the integrals of psi = p + q t over the part of [u, v] where psi > 0 (t the segment
+// parameter) with outward normal n. Simpson's rule is exact for these quadratics.
+inline void add_linear_piece(double p, double q, double u, double v, const Vec3& n, LinePenetration& r) {
+  double pu = p + q * u, pv = p + q * v;
+  if (pu <= 0 && pv <= 0) return;
+  if (pu < 0) u = -p / q, pu = 0;
+  if (pv < 0) v = -p / q, pv = 0;
+  if (!(v > u)) return;
+  const double w = v - u, m = 0.5 * (u + v), pm = 0.5 * (pu + pv);
+  r.e += w / 3 * (pu * pu + pu * pv + pv * pv);
+  r.g0 += (0.5 * w * (pu + pv)) * n;
+  r.g1 += (w / 6 * (pu * u + 4 * pm * m + pv * v)) * n;
+}
+
+}  // namespace
+
+bool polyhedron_line(const Shape& sh, const Vec3& a, const Vec3& b, LinePenetration& r) {
+  // psi(t) = -max_k (alpha_k + beta_k t): walk the upper envelope of the face lines from
+  // t = 0 to 1 (as segment_depth does), integrating each face's piece.
+  const int nf = std::clamp(static_cast<int>(sh.normal.size()), 1, Shape::kMaxFaces);
+  double al[Shape::kMaxFaces], be[Shape::kMaxFaces];
+  const Vec3 d = b - a;
+  int k = 0;
+  for (int j = 0; j < nf; ++j) {
+    al[j] = sh.normal[j].dot(a) - sh.offset[j];
+    be[j] = sh.normal[j].dot(d);
+    if (al[j] > al[k] || (al[j] == al[k] && be[j] > be[k])) k = j;
+  }
+  r = LinePenetration{};
+  double t = 0;
+  for (int guard = 0; guard < nf + 1 && t < 1; ++guard) {
+    double tn = 1;
+    int jn = -1;
+    for (int j = 0; j < nf; ++j) {
+      if (be[j] <= be[k]) continue;
+      const double tj = (al[k] - al[j]) / (be[j] - be[k]);
+      if (tj < tn || (tj == tn && jn >= 0 && be[j] > be[jn])) {
+        tn = tj;
+        jn = j;
+      }
+    }
+    tn = std::max(t, tn);
+    add_linear_piece(-al[k], -be[k], t, tn, sh.normal[k], r);
+    if (jn < 0) break;
+    t = tn;
+    k = jn;
+  }
+  return r.e > 0;
+}
+
+bool sphere_line(double R, const Vec3& a, const Vec3& b, LinePenetration& r) {
+  // In the arc length u from the line's point closest to the centre: rho = hypot(r0, u),
+  // psi = R - rho, n = (p + u e) / rho; the integrals in closed form.
+  r = LinePenetration{};
+  const Vec3 d = b - a;
+  const double L = d.norm();
+  if (!(L > 0)) return false;
+  const Vec3 e = d / L;
+  const double s0 = -a.dot(e);  // [m] the closest point's arc length from a
+  const Vec3 p = a + s0 * e;    // [m] and its position
+  const double r0 = p.norm();
+  if (!(r0 < R)) return false;
+  const double h = std::sqrt((R - r0) * (R + r0));
+  const double u1 = std::max(0.0, s0 - h) - s0, u2 = std::min(L, s0 + h) - s0;
+  if (!(u2 > u1)) return false;
+  const Vec3 ph = r0 > 0 ? Vec3(p / r0) : Vec3::Zero();
+  struct Prim {
+    double e, q0, q1, q2;
+  };
+  auto prim = [&](double u) {
+    const double rho = std::hypot(r0, u), S = r0 > 0 ? r0 * std::asinh(u / r0) : 0.0;
+    return Prim{(R * R + r0 * r0) * u + u * u * u / 3 - R * (u * rho + r0 * S),  // int psi^2
+                R * S - r0 * u,                                                  // int psi r0 / rho
+                R * rho - 0.5 * u * u,                                           // int psi u / rho
+                0.5 * R * (u * rho - r0 * S) - u * u * u / 3};                   // int psi u^2 / rho
+  };
+  const Prim A = prim(u1), B = prim(u2);
+  const double E = B.e - A.e, Q0 = B.q0 - A.q0, Q1 = B.q1 - A.q1, Q2 = B.q2 - A.q2;
+  const Vec3 g0 = Q0 * ph + Q1 * e;         // int psi n du [m^2]
+  const Vec3 gu = (r0 * Q1) * ph + Q2 * e;  // int psi n u du [m^3]
+  r.e = std::max(0.0, E) / L;
+  r.g0 = g0 / L;
+  r.g1 = (s0 * g0 + gu) / (L * L);
+  return r.e > 0;
+}
+
+double primitive_stiffness(const ContactLaw& L, double length, double rb) {
+  return length > 0 ? 0.5 * L.line_stiffness * std::min(length, 2 * rb) : L.stiffness;
+}
+
 void build(Table& root, ModelBuilder& b) {
   Table c = root.table("contact");
-  b.m.contact = read_law(c, 1e7);
+  b.m.contact = read_law(c, 1e7, true);
   c.finish();
   Table g = root.table("ground");
   if (g.present()) {
@@ -128,16 +232,101 @@ void build(Table& root, ModelBuilder& b) {
     const Vec3 n = g.vec3("normal", Vec3::UnitZ());
     if (!(n.norm() > 0)) g.error("normal", "expected a non-zero vector");
     b.m.ground.normal = n.norm() > 0 ? n.normalized() : Vec3::UnitZ();
-    b.m.ground.law = read_law(g, 1e7);
+    b.m.ground.law = read_law(g, 1e7, false);
     g.finish();
     b.m.effects |= kGround;
   }
 }
 
+namespace {
+
+// Applies contact force F [N] at parameter t of node i0's segment to i1 (a point: i0 = i1)
+// and its reaction to body bi at q [m].
+inline void apply(State& s, int i0, int i1, double t, const Vec3& F, const Vec3& arm, Vec3& fb, Vec3& tb) {
+  s.f[i0] += (1 - t) * F;
+  s.f[i1] += t * F;
+  fb -= F;
+  tb -= arm.cross(F);
+}
+
+// The effective mass [kg] of a contact at parameter t between nodes i0 and i1 and body bi.
+inline double effective_mass(const Model& m, const State& s, int bi, int i0, int i1, double t) {
+  const double mseg = (1 - t) * m.nodes.mass[i0] + t * m.nodes.mass[i1];
+  const double M = inertial_mass(m, s, bi);
+  return mseg * M / (mseg + M);
+}
+
+// Segment i0-i1 against body bi (rotation R): the line contact's elastic forces, its energy
+// in `elastic`, and the dashpot and friction at its resultant point. False: not in contact.
+bool line_contact(const Model& m, State& s, int bi, const Mat3& R, int i0, int i1, Vec3& u, double& elastic, Vec3& fb,
+                  Vec3& tb) {
+  const ContactLaw& L = m.contact;
+  const Shape& sh = m.bodies.shape[bi];
+  const Vec3 c = s.bx[bi], a = s.x[i0], b = s.x[i1];
+  LinePenetration lp;
+  if (sh.kind == Shape::kSphere) {
+    if (!sphere_line(sh.radius, a - c, b - c, lp)) return false;
+  } else {
+    if (!polyhedron_line(sh, R.transpose() * (a - c), R.transpose() * (b - c), lp)) return false;
+    lp.g0 = R * lp.g0, lp.g1 = R * lp.g1;
+  }
+  const Vec3 d = b - a;
+  const double len = d.norm(), kl = L.line_stiffness * len;  // [m], [N/m]
+  const double E = 0.5 * kl * lp.e;                          // [J]
+  const Vec3 G0 = kl * lp.g0, G1 = kl * lp.g1;               // [N]
+  const double fe = G0.norm();
+  if (!(fe > 0)) return false;
+  elastic += E;
+  // E = k_l / 2 |b - a| integral psi^2 dt: its length factor pulls the ends together.
+  const Vec3 axial = (E / (len * len)) * d;
+  const Vec3 Fa = G0 - G1 + axial, Fb = G1 - axial;
+  s.f[i0] += Fa;
+  s.f[i1] += Fb;
+  fb -= Fa + Fb;
+  tb -= (a - c).cross(Fa) + (b - c).cross(Fb);
+  // The dashpot and friction at the resultant point, along the resultant.
+  const Vec3 n = G0 / fe;
+  const double t = clamp01(G1.dot(n) / fe);
+  const Vec3 arm = a + t * d - c;
+  const Vec3 vrel = (1 - t) * s.v[i0] + t * s.v[i1] - (s.bv[bi] + s.bw[bi].cross(arm));
+  const double meff = effective_mass(m, s, bi, i0, i1, t);
+  const Vec3 F = dissipative(L, m.has(kContactFriction), fe, n, vrel, meff, u, s.dt, s, elastic);
+  apply(s, i0, i1, t, F, arm, fb, tb);
+  return true;
+}
+
+// A lone node i against body bi: the point penalty. False: not in contact.
+bool point_contact(const Model& m, State& s, int bi, const Mat3& R, int i, Vec3& u, double& elastic, Vec3& fb,
+                   Vec3& tb) {
+  const Shape& sh = m.bodies.shape[bi];
+  const Vec3 c = s.bx[bi], q = s.x[i];
+  double delta;
+  Vec3 n;
+  if (sh.kind == Shape::kSphere) {
+    const Vec3 r = q - c;
+    const double dist = r.norm();
+    delta = sh.radius - dist;
+    n = dist > 0 ? Vec3(r / dist) : Vec3(Vec3::UnitZ());
+  } else {
+    double t;
+    Vec3 Nb;
+    const Vec3 qb = R.transpose() * (q - c);
+    delta = -segment_depth(sh, qb, qb, t, Nb);
+    n = R * Nb;
+  }
+  if (!(delta > 0)) return false;
+  const Vec3 arm = q - c;
+  const Vec3 vrel = s.v[i] - (s.bv[bi] + s.bw[bi].cross(arm));
+  const Vec3 F = point_penalty(m.contact, m.has(kContactFriction), delta, n, vrel, effective_mass(m, s, bi, i, i, 0), u,
+                               s.dt, s, elastic);
+  apply(s, i, i, 0, F, arm, fb, tb);
+  return true;
+}
+
+}  // namespace
+
 void boulder_stage(const Model& m, State& s) {
   const ContactLaw& L = m.contact;
-  const bool friction = m.has(kContactFriction);
-  const double dt = s.dt;
   const ContactSet& cs = m.contact_set;
   const int nbar = cs.segments();
   const int nprim = nbar + static_cast<int>(cs.lone_node.size());
@@ -154,7 +343,6 @@ void boulder_stage(const Model& m, State& s) {
     const Vec3 c = s.bx[bi];
     const Mat3 R = s.bq[bi].toRotationMatrix();
     const double rb = sh.bound_radius;
-    const double M = inertial_mass(m, s, bi);  // [kg]
     Vec3 fb = Vec3::Zero(), tb = Vec3::Zero();
     Vec3* u = s.contact_u.data() + static_cast<size_t>(bi) * nprim;
     uint8_t* on = s.contact_on.data() + static_cast<size_t>(bi) * nprim;
@@ -204,52 +392,67 @@ void boulder_stage(const Model& m, State& s) {
       const Vec3 a = s.x[i0], z = s.x[i1];
       // The segment's closest point to the centre against the bounding sphere.
       const Vec3 d = z - a;
-      double t = closest_param(a, d, c);
-      Vec3 q = a + t * d;
-      if (!((q - c).squaredNorm() < rb * rb)) {  // also skips a non-finite state
+      if (!((a + closest_param(a, d, c) * d - c).squaredNorm() < rb * rb)) {  // also skips a non-finite state
         if (on[p]) release(L, u[p], on[p], s);
         continue;
       }
-      double delta;
-      Vec3 N;
-      if (sh.kind == Shape::kSphere) {
-        const Vec3 r = q - c;
-        const double dist = r.norm();
-        delta = sh.radius - dist;
-        N = dist > 0 ? Vec3(r / dist) : Vec3(Vec3::UnitZ());
-      } else {
-        Vec3 Nb;
-        const double phi = segment_depth(sh, R.transpose() * (a - c), R.transpose() * (z - c), t, Nb);
-        delta = -phi;
-        N = R * Nb;
-        q = a + t * d;
-      }
-      if (!(delta > 0)) {
+      // (a segment of zero length presses as a point)
+      const bool touching = seg && d.squaredNorm() > 0 ? line_contact(m, s, bi, R, i0, i1, u[p], elastic, fb, tb)
+                                                       : point_contact(m, s, bi, R, i0, u[p], elastic, fb, tb);
+      if (!touching) {
         if (on[p]) release(L, u[p], on[p], s);
         continue;
       }
       on[p] = 1;
       ++active;
-      const Vec3 arm = q - c;
-      const Vec3 vseg = (1 - t) * s.v[i0] + t * s.v[i1];
-      const Vec3 vrel = vseg - (s.bv[bi] + s.bw[bi].cross(arm));
-      const double mseg = (1 - t) * m.nodes.mass[i0] + t * m.nodes.mass[i1];
-      const double meff = mseg * M / (mseg + M);
-      const Vec3 F = penalty(L, friction, delta, N, vrel, meff, u[p], dt, s, elastic);
-      if (seg) {
-        s.f[i0] += (1 - t) * F;
-        s.f[i1] += t * F;
-      } else {
-        s.f[i0] += F;
-      }
-      fb -= F;
-      tb -= arm.cross(F);
     }
     s.bf[bi] += fb;
     s.bt[bi] += tb;
   }
   s.contact_elastic = elastic;
   s.n_contacts = active;
+}
+
+double body_contact_stiffness(const Model& m, const State& s, int b) {
+  const ContactSet& cs = m.contact_set;
+  const int nbar = cs.segments(), nprim = nbar + static_cast<int>(cs.lone_node.size());
+  const uint8_t* on = s.contact_on.data() + static_cast<size_t>(b) * nprim;
+  const double rb = m.bodies.shape[b].bound_radius;
+  double k = 0;
+  for (int p = 0; p < nprim; ++p)
+    if (on[p])
+      k += p < nbar ? 2 * primitive_stiffness(m.contact, (s.x[cs.seg1[p]] - s.x[cs.seg0[p]]).norm(), rb)
+                    : m.contact.stiffness;
+  return k;
+}
+
+std::string deepest_contact(const Model& m, const State& s, int b) {
+  const ContactSet& cs = m.contact_set;
+  const int nbar = cs.segments(), nprim = nbar + static_cast<int>(cs.lone_node.size());
+  const uint8_t* on = s.contact_on.data() + static_cast<size_t>(b) * nprim;
+  const Shape& sh = m.bodies.shape[b];
+  const Mat3 R = s.bq[b].toRotationMatrix();
+  double deepest = 0;
+  std::string what;
+  for (int p = 0; p < nprim; ++p) {
+    if (!on[p]) continue;
+    const int i0 = p < nbar ? cs.seg0[p] : cs.lone_node[p - nbar], i1 = p < nbar ? cs.seg1[p] : i0;
+    const Vec3 a = s.x[i0] - s.bx[b], z = s.x[i1] - s.bx[b];
+    double t, depth;
+    Vec3 N;
+    if (sh.kind == Shape::kSphere)
+      depth = sh.radius - (a + closest_param(a, z - a, Vec3::Zero()) * (z - a)).norm();
+    else
+      depth = -segment_depth(sh, R.transpose() * a, R.transpose() * z, t, N);
+    if (depth <= deepest) continue;
+    deepest = depth;
+    char buf[64];
+    std::snprintf(buf, sizeof buf, " (%.3g m deep)", depth);
+    what = (p < nbar ? "segment '" + m.nodes.name[i0] + "' - '" + m.nodes.name[i1] + "'"
+                     : "node '" + m.nodes.name[i0] + "'") +
+           buf;
+  }
+  return what;
 }
 
 void ground_stage(const Model& m, State& s) {
@@ -268,7 +471,7 @@ void ground_stage(const Model& m, State& s) {
       }
       continue;
     }
-    s.f[i] += penalty(g.law, friction, -h, g.normal, s.v[i], m.nodes.mass[i], u[i], dt, s, elastic);
+    s.f[i] += point_penalty(g.law, friction, -h, g.normal, s.v[i], m.nodes.mass[i], u[i], dt, s, elastic);
   }
   // Bodies: the sphere's lowest point, or every vertex of a polyhedron.
   int slot = m.nodes.size();
@@ -292,7 +495,7 @@ void ground_stage(const Model& m, State& s) {
         continue;
       }
       const Vec3 vp = s.bv[bi] + s.bw[bi].cross(arm);
-      const Vec3 F = penalty(g.law, friction, -h, g.normal, vp, inertial_mass(m, s, bi), u[slot], dt, s, elastic);
+      const Vec3 F = point_penalty(g.law, friction, -h, g.normal, vp, inertial_mass(m, s, bi), u[slot], dt, s, elastic);
       s.bf[bi] += F;
       s.bt[bi] += arm.cross(F);
     }

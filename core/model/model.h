@@ -123,10 +123,11 @@ struct Bodies {
 
 // Penalty contact law shared by boulder contact and the ground.
 struct ContactLaw {
-  double stiffness = 0;           // [N/m] normal penalty stiffness
+  double stiffness = 0;           // [N/m] normal penalty of a point (a lone node, a vertex on the ground)
+  double line_stiffness = 0;      // [N/m^2] normal penalty per length of a segment in contact
   double damping_ratio = 0;       // [-] of critical, on the normal dashpot
   double friction = 0;            // [-] Coulomb coefficient
-  double tangential_ratio = 0.5;  // [-] tangential spring stiffness / normal stiffness
+  double tangential_ratio = 0.5;  // [-] tangential spring stiffness / `stiffness`
 };
 
 struct Ground {

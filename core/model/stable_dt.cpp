@@ -1,9 +1,11 @@
 #include "model/stable_dt.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "components/post.h"
 #include "components/registry.h"
+#include "contact/contact.h"
 
 namespace nf {
 
@@ -27,29 +29,34 @@ std::vector<double> node_omega2(const Model& m, double* kc_out, double* zeta_out
   for (const ComponentKind& k : component_kinds())
     if (k.stiffness && k.count && k.count(m) > 0) k.stiffness(m, inv_mass, omega2, s);
 
-  // Penalty contact: a node touching a boulder or the ground feels k on top of its elements
-  // (boulder contact only while a boulder is in the scene, when a state is given).
-  bool boulder = s == nullptr;
-  for (int b = 0; s && b < m.bodies.size(); ++b) boulder = boulder || s->active[b];
+  // Penalty contact: a node touching a boulder or the ground feels its contacts on top of its
+  // elements (boulder contact only while a boulder is in the scene, when a state is given).
+  // Each contact primitive a node belongs to can press on it at once (a node where four ring
+  // sides meet, under a block's face, gets four contacts): a segment's line contact adds at
+  // most k_l min(L, 2 r_b) / 2 to either end's Gershgorin row, a lone node k.
+  double rb = 0;  // [m] the largest bounding radius of a boulder that can touch
+  for (int b = 0; b < m.bodies.size(); ++b)
+    if (!s || s->active[b]) rb = std::max(rb, m.bodies.shape[b].bound_radius);
   double zeta = 0, kc = 0;
-  if (m.has(kContact) && boulder) {
+  std::vector<double> kn(n, 0.0);  // [N/m] each node's contact stiffness
+  if (m.has(kContact) && rb > 0) {
     kc = m.contact.stiffness;
     zeta = m.contact.damping_ratio;
+    const ContactSet& cs = m.contact_set;
+    const std::vector<Vec3>& x = s ? s->x : m.nodes.x0;
+    for (int p = 0; p < cs.segments(); ++p) {
+      const double k = contact::primitive_stiffness(m.contact, (x[cs.seg1[p]] - x[cs.seg0[p]]).norm(), rb);
+      kn[cs.seg0[p]] += k, kn[cs.seg1[p]] += k;
+    }
+    for (int i : cs.lone_node) kn[i] += kc;
   }
-  if (m.has(kGround) && m.ground.law.stiffness > kc) {
-    kc = m.ground.law.stiffness;
+  if (m.has(kGround)) {
+    // A node on the ground feels the ground's point penalty on top of the contacts.
+    for (int i = 0; i < n; ++i) kn[i] += m.ground.law.stiffness;
+    kc = std::max(kc, m.ground.law.stiffness);
     zeta = std::max(zeta, m.ground.law.damping_ratio);
   }
-  if (kc > 0) {
-    // Each contact primitive a node belongs to can press on it at once (a node where four
-    // ring sides meet, under a block's face, gets four contacts): the Gershgorin row of a
-    // segment contact is at most k at either end, so the node feels k per primitive.
-    std::vector<int> touches(n, 0);
-    const ContactSet& cs = m.contact_set;
-    for (int p = 0; p < cs.segments(); ++p) ++touches[cs.seg0[p]], ++touches[cs.seg1[p]];
-    for (int i : cs.lone_node) ++touches[i];
-    for (int i = 0; i < n; ++i) omega2[i] += kc * std::max(1, touches[i]) * inv_mass[i];
-  }
+  for (int i = 0; i < n; ++i) omega2[i] += kn[i] * inv_mass[i];
   if (kc_out) *kc_out = kc;
   if (zeta_out) *zeta_out = zeta;
   return omega2;
@@ -85,8 +92,12 @@ StableStep bound(const Model& m, const State* s, int* post_at_out = nullptr, dou
   // Rigid bodies on the ground or against the net: their own contact frequency.
   for (int b = 0; b < m.bodies.size(); ++b)
     // (A boulder on fictitious inertia in a relaxation is kept within the step by the runner.)
-    if (kc > 0 && (!s || (s->active[b] && s->inertia_scale[b] == 1)) && kc / m.bodies.mass[b] > r.omega2) {
-      r.omega2 = kc / m.bodies.mass[b];
+    if (kc > 0 && (!s || (s->active[b] && s->inertia_scale[b] == 1))) {
+      // [N/m] its contacts, and at least one segment along its diameter (it may gain one)
+      const double kb = std::max({kc, 2 * contact::primitive_stiffness(m.contact, kInf, m.bodies.shape[b].bound_radius),
+                                  s ? contact::body_contact_stiffness(m, *s, b) : 0.0});
+      if (kb / m.bodies.mass[b] <= r.omega2) continue;
+      r.omega2 = kb / m.bodies.mass[b];
       r.node = -1, post_at = -1;
     }
   if (r.omega2 > 0) {

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "components/post.h"
+#include "contact/contact.h"
 #include "model/stable_dt.h"
 
 namespace nf {
@@ -56,14 +57,14 @@ int Relaxation::contacts(int b) const {
   return static_cast<int>(std::count(first, first + static_cast<std::ptrdiff_t>(np), 1));
 }
 
-// Its mass and moments m_f and I_f >= m_f R^2 with m_f = margin N k_c dt^2 / (r df)^2 (R its
-// bounding radius, r the step_ratio, df the dashpot's factor, N twice its contacts and at
-// least 8 for the contacts it gains; the 4 of the bound's coupling and friction terms
-// folded in).
+// Its mass and moments m_f and I_f >= m_f R^2 with m_f = margin K dt^2 / (r df)^2 (R its
+// bounding radius, r the step_ratio, df the dashpot's factor, K twice the stiffness of its
+// contacts and at least 8 point penalties for the contacts it gains; the 4 of the bound's
+// coupling and friction terms folded in).
 double Relaxation::boulder_inertia_needed(int b) const {
   const double df = dashpot_factor(m_.contact.damping_ratio), r = p_.step_ratio;
-  const double n = std::max(8, 2 * contacts(b));
-  const double mf = n * m_.contact.stiffness * s_.dt * s_.dt / (r * df * r * df);  // [kg]
+  const double K = std::max(8 * m_.contact.stiffness, 2 * contact::body_contact_stiffness(m_, s_, b));  // [N/m]
+  const double mf = K * s_.dt * s_.dt / (r * df * r * df);                                              // [kg]
   const double R = m_.bodies.shape[b].bound_radius;
   const double f = std::max(mf / m_.bodies.mass[b], mf * R * R / m_.bodies.inertia[b].minCoeff());
   return std::min(1.0, kBoulderInertiaMargin * f);

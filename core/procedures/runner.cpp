@@ -1,5 +1,7 @@
 #include "procedures/runner.h"
 
+#include "contact/contact.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -416,6 +418,16 @@ nlohmann::json run_phase(RunContext& c, int k) {
     c.h_nominal = measures::barrier_height(m, s.x, c.dir);
   }
   c.actions.begin_phase(p);
+  if (p.boulder >= 0) {
+    // A boulder launched into the barrier would be thrown out by its penalty: refused.
+    const std::string into = contact::deepest_contact(m, s, p.boulder);
+    if (!into.empty()) {
+      c.stop = true;
+      c.r.message = "phase '" + p.name + "': boulder '" + m.bodies.name[p.boulder] +
+                    "' is launched into the barrier, " + into +
+                    ": launch it clear of every element (target, gap or position)";
+    }
+  }
   // A relaxation runs on its own step and fictitious inertias (procedures/relaxation.h).
   Relaxation relaxation(m, s, p);
   rec.relax = relaxation.active();
@@ -436,7 +448,7 @@ nlohmann::json run_phase(RunContext& c, int k) {
   const auto phase_wall0 = Clock::now();
   s.driven = p.driven ? p.boulder : -1;
   const std::vector<Vec3> x_start = s.x;
-  rec.steps = phase_steps(c, p, rec, x_start, relaxation);
+  rec.steps = c.stop ? 0 : phase_steps(c, p, rec, x_start, relaxation);
   rec.relaxation = relaxation.end();  // at rest, on the real inertias
   rec.wall = std::chrono::duration<double>(Clock::now() - phase_wall0).count();
   s.driven = -1;  // the next phase lets it go

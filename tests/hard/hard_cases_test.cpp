@@ -205,13 +205,31 @@ TEST(Hard, BlockSlidingAlongTheTopCable) {
 
 // A ball 3 m across on a 2.5 m x 1.1 m module.
 TEST(Hard, BlockLargerThanTheModule) {
+  // Launched clear of the barrier, 2.5 m upstream of the net: a 3 m ball meets the anchor
+  // cables that run upstream from the post heads first, and they (cables cannot break)
+  // hold it before it reaches the net.
   const Outcome o =
-      run_case("larger than the module", build("", {"boulder.0.radius=1.5", "boulder.0.mass=500.0", "phase.1.speed=6.0",
-                                                    "boulder.0.position=[1.25, 30.0, 0.55]"}));
-  // It tears the net and goes through, and the run says so.
-  EXPECT_GT(impact(o)["rings_broken_phase"].get<int>(), 0);
-  EXPECT_TRUE(impact(o)["boulder_passed"].get<bool>());
-  EXPECT_NE(o.warnings.find("went through the barrier"), std::string::npos) << o.warnings;
+      run_case("larger than the module",
+               build("", {"boulder.0.radius=1.5", "boulder.0.mass=500.0", "phase.1.speed=20.0", "phase.1.gap=2.5",
+                          "phase.1.duration=0.5", "boulder.0.position=[1.25, 30.0, 0.55]"}));
+  EXPECT_GT(impact(o)["first_contact_s"].get<double>(), impact(o)["t_start"].get<double>() + 0.01);
+  EXPECT_FALSE(impact(o)["boulder_passed"].get<bool>());
+}
+
+// The same ball launched at the net's default gap starts 0.6 m into the anchor cables: the
+// penalty would throw them out at thousands of m/s, so the launch is refused, naming what
+// it is in.
+TEST(Hard, BoulderLaunchedIntoTheBarrierIsRefused) {
+  const RunResult r = run(build("", {"boulder.0.radius=1.5", "boulder.0.mass=500.0", "phase.1.speed=6.0",
+                                     "boulder.0.position=[1.25, 30.0, 0.55]"}),
+                          RunOptions{});
+  EXPECT_FALSE(r.completed);
+  EXPECT_FALSE(r.unstable);
+  EXPECT_NE(r.message.find("phase 'impact': boulder 'ball' is launched into the barrier, segment '"), std::string::npos)
+      << r.message;
+  EXPECT_NE(r.message.find("m deep): launch it clear of every element"), std::string::npos) << r.message;
+  EXPECT_EQ(r.summary["status"], "stopped");
+  EXPECT_EQ(r.summary["phases"][1]["steps"], 0);
 }
 
 // Fifteen launches with removal in between (the repeated-impact study, short holds).

@@ -114,13 +114,15 @@ boulder = "block"
   EXPECT_NEAR(held.z(), held.norm(), 1e-6 * held.norm());  // straight along the pull
   EXPECT_GT(reading, 2 * T * d / len);
   EXPECT_LT(reading, 1.1 * 2 * T * d / len);
-  // The driver's work went into elastic energy (quasi-static: the node barely moves), most
-  // of it the string's, the rest the contact spring's.
+  // The driver's work went into elastic energy (quasi-static: the node barely moves): the
+  // string's closed form, and the rest the contact's (its line penalty on the two segments
+  // about the node, 6 % here).
   const auto& e = r.summary["energy"];
   const double work = e["external_J"].get<double>() - 0.5 * 50 * 0.05 * 0.05;  // launch KE out
   const double string = 2 * 0.5 * ea / half * (len - half) * (len - half);
   EXPECT_NEAR(work, e["elastic_J"].get<double>(), 0.005 * work);
-  EXPECT_GT(string, 0.95 * work);
+  EXPECT_NEAR(string, work - r.state.contact_elastic, 0.005 * work);
+  EXPECT_GT(string, 0.9 * work);
   EXPECT_LT(std::abs(r.summary["energy"]["balance_error_rel"].get<double>()), 1e-3);
 }
 
