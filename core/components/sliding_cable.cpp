@@ -50,6 +50,46 @@ double seg_energy(double ea, double len, double l) {
 
 }  // namespace
 
+namespace {
+
+// Divides every span of route longer than seg_len [m] into equal segments by free points:
+// nodes the material slides through without friction (mu 0, whatever the curtain switch),
+// so the span keeps one tension and can wrap a block. Extends mu_pt and marks the free
+// points in free_pt (both per route point). False (reported) when a span would need more
+// than 100000 segments.
+bool divide_spans(ModelBuilder& b, Table& t, const std::string& name, double seg_len, std::vector<int>& route,
+                  std::vector<double>& mu_pt, std::vector<uint8_t>& free_pt) {
+  std::vector<int> out{route[0]};
+  std::vector<double> mu{mu_pt[0]};
+  std::vector<uint8_t> fp{0};
+  for (size_t k = 0; k + 1 < route.size(); ++k) {
+    const Vec3 a = b.m.nodes.x0[route[k]], z = b.m.nodes.x0[route[k + 1]];
+    const double nd = std::ceil((z - a).norm() / seg_len - 1e-9);  // in double: may not fit an int
+    if (nd > 100000) {
+      char buf[128];
+      std::snprintf(buf, sizeof buf, "gives %.0f segments on one span (at most 100000)", nd);
+      t.error("segment_length", buf);
+      return false;
+    }
+    const int n = std::max(1, static_cast<int>(nd));
+    for (int j = 1; j < n; ++j) {
+      const Vec3 x = a + (z - a) * (static_cast<double>(j) / n);
+      out.push_back(b.add_node(name + "[" + std::to_string(out.size()) + "]", x, 0));
+      mu.push_back(0.0);
+      fp.push_back(1);
+    }
+    out.push_back(route[k + 1]);
+    mu.push_back(mu_pt[k + 1]);
+    fp.push_back(0);
+  }
+  route = std::move(out);
+  mu_pt = std::move(mu);
+  free_pt = std::move(fp);
+  return true;
+}
+
+}  // namespace
+
 void build(Table& root, ModelBuilder& b) {
   const std::string cur = root.choice("curtain", "CEF", {"CEF", "CENF", "NCE", "NSL"});
   const Curtain curtain = cur == "CENF"  ? Curtain::kCENF
@@ -70,6 +110,8 @@ void build(Table& root, ModelBuilder& b) {
     std::vector<std::string> pinned;
     if (t.has("pinned")) pinned = t.req_string_list("pinned", 0);
     const double min_ratio = t.number("min_segment_ratio", 0.05, Range::open_closed(0, 1));  // [-]
+    // [m] 0: one segment per span; else a longer span is divided by free points (no friction)
+    const double seg_len = t.number("segment_length", 0, Range::non_negative());
     t.finish();
     if (t.failed()) {  // reported: build nothing from a bad table
       b.failed_table("cable", name);
@@ -78,7 +120,7 @@ void build(Table& root, ModelBuilder& b) {
     if (!b.claim_name(t, "name", "cable", name)) continue;
 
     if (pts.empty()) continue;  // already reported by req_string_list
-    const std::vector<int> route = b.route_ref(t, "points", pts);
+    std::vector<int> route = b.route_ref(t, "points", pts);
     bool ok = !route.empty();  // unknown names are reported
     if (ok && route.size() < 2) {
       t.error("points", "expected a route of at least 2 points (groups expanded), got " + std::to_string(route.size()));
@@ -123,6 +165,10 @@ void build(Table& root, ModelBuilder& b) {
       any_slides = true;
     }
 
+    std::vector<uint8_t> free_pt;
+    if (seg_len > 0 && !divide_spans(b, t, name, seg_len, route, mu_pt, free_pt)) continue;
+    any_slides = any_slides || std::find(free_pt.begin(), free_pt.end(), 1) != free_pt.end();
+
     const double ea = sec.youngs * sec.area;
     if (!any_slides) {
       // Nothing slides: the cable is a chain of ordinary bars (the cheaper kernel).
@@ -163,6 +209,7 @@ void build(Table& root, ModelBuilder& b) {
       sc.rest0.push_back(rest);
       sc.rest_min.push_back(min_ratio * rest);
       sc.mu.push_back(k == 0 ? -1.0 : mu_pt[k]);
+      sc.free_point.push_back(free_pt.empty() ? 0 : free_pt[k]);
       sc.cable.push_back(ci);
       const double half = 0.5 * sec.linear_density * rest;  // [kg]
       b.m.nodes.mass[route[k]] += half;
@@ -196,9 +243,16 @@ void describe(const Model& m, std::vector<KitRow>& rows) {
     std::vector<std::string> pts{m.nodes.name[sc.n0[k0]]};
     std::vector<std::string> pinned;
     std::vector<double> mus;  // the distinct friction coefficients where it slides
+    int free = 0;             // free points dividing its spans (not route points)
     for (int k = k0; k < k0 + nk; ++k) {
+      if (k + 1 < k0 + nk && sc.free_point[k + 1]) {  // segment k ends on a free point
+        ++free;
+        continue;
+      }
       pts.push_back(m.nodes.name[sc.n1[k]]);
-      if (k == k0) continue;  // point k0 is the cable's attached end
+    }
+    for (int k = k0 + 1; k < k0 + nk; ++k) {  // point k0 is the cable's attached end
+      if (sc.free_point[k]) continue;
       if (sc.mu[k] < 0)
         pinned.push_back(m.nodes.name[sc.n0[k]]);
       else if (std::find(mus.begin(), mus.end(), sc.mu[k]) == mus.end())
@@ -210,9 +264,11 @@ void describe(const Model& m, std::vector<KitRow>& rows) {
     std::string spec = cable::section_text(sc.diameter[c], sc.ea[c] / sc.youngs[c], sc.youngs[c], sc.linear_density[c],
                                            sc.pretension[c]);
     spec += ", capstan friction \u03bc = " + (mu.empty() ? std::string("\u2014") : mu);
-    spec += "; route " + fmt::route(pts) + "; slides at " + std::to_string(nk - 1 - static_cast<int>(pinned.size())) +
-            " of its " + std::to_string(nk - 1) + " interior points";
+    const int interior = nk - 1 - free;
+    spec += "; route " + fmt::route(pts) + "; slides at " + std::to_string(interior - static_cast<int>(pinned.size())) +
+            " of its " + std::to_string(interior) + " interior points";
     if (!pinned.empty()) spec += ", pinned at " + fmt::names(pinned, 4);
+    if (free > 0) spec += "; spans divided by " + std::to_string(free) + " free points (no friction)";
     rows.push_back({"Sliding cable", sc.name[c], "1", spec});
   }
 }

@@ -24,6 +24,7 @@ struct SlidingCables {
   std::vector<double> rest0;             // (n_seg) [m] initial unstretched length
   std::vector<double> rest_min;          // (n_seg) [m] the shortest a segment may become
   std::vector<double> mu;                // (n_seg) [-] friction at point k; < 0: pinned there
+  std::vector<uint8_t> free_point;       // (n_seg) cold: point k divides a span (segment_length)
   std::vector<int> cable;                // (n_seg) owning cable
   double tolerance = 1e-10;              // [-] capstan residual accepted, relative to peak tension
   int step_limited = 0;                  // segments whose rest_min the time step raised

@@ -454,4 +454,59 @@ TEST(SlidingCable, PostFrictionAppliesAtPostPointsOnly) {
   EXPECT_DOUBLE_EQ(cenf.sliding.mu[2], 0.0);
 }
 
+// A 4 m frictionless-anchored span divided by segment_length = 0.5 m into 8 segments (7 free
+// points, named after the cable), pushed 0.3 m at its middle by a driven sphere of 0.5 m:
+// it wraps the sphere (the free points near the middle lie on its surface, several of them
+// touching), keeps one tension along the span (no friction at a free point) and its
+// material. Undivided, the same span touches the sphere at one point, tangent to it.
+TEST(SlidingCable, SegmentLengthDividesASpanThatThenWrapsTheBlock) {
+  auto scene = [](const char* seg) {
+    return std::string(R"(
+[solver]
+dt = 1e-5
+gravity = [0.0, 0.0, 0.0]
+)") + nf::test::anchored_point("A", "[-2.0, 0.0, 0.0]") +
+           nf::test::anchored_point("B", "[2.0, 0.0, 0.0]") + R"(
+[[sliding_cable]]
+name = "rope"
+points = ["A", "B"]
+diameter = 0.012
+)" + seg + nf::test::sphere_boulder("ball", 0.5, 100.0, "[0.0, 0.0, 5.0]") +
+           R"(
+[contact]
+friction = 0.0
+damping_ratio = 0.3
+)" +
+           nf::test::impact_phase("push", "ball", "[0.0, 0.0, 0.0]", "[0.0, 0.0, -1.0]", 0.1, 3.0,
+                                  "gap = 0.001\ndriven = true\n");
+  };
+  const nf::Model m = build(scene("segment_length = 0.5\n"));
+  ASSERT_EQ(m.sliding.segments(), 8);
+  EXPECT_EQ(m.nodes.name[m.sliding.n1[0]], "rope[1]");
+  const nf::RunResult r = nf::run(m, nf::RunOptions{});
+  ASSERT_TRUE(r.completed) << r.message;
+  const nf::State& s = r.state;
+  const nf::Vec3 c = s.bx[0];
+  int touching = 0;
+  for (int k = 0; k < 7; ++k) {
+    const int n = m.sliding.n1[k];
+    const double gap = (s.x[n] - c).norm() - 0.5;  // [m] from the sphere's surface
+    if (gap < 1e-3) ++touching;
+    EXPECT_GT(gap, -0.01) << m.nodes.name[n];  // none deep inside
+  }
+  EXPECT_GE(touching, 3);
+  double rest = 0;
+  for (int k = 0; k < 8; ++k) {
+    EXPECT_NEAR(s.slide.tension[k], s.slide.tension[0], 1e-6 * s.slide.tension[0]) << "segment " << k;
+    rest += s.slide.rest[k];
+  }
+  EXPECT_GT(s.slide.tension[0], 0);
+  double rest0 = 0;
+  for (double l : m.sliding.rest0) rest0 += l;
+  EXPECT_NEAR(rest, rest0, 1e-12 * rest0);
+  // Undivided: a plain bar (nothing slides), straight, touching at its middle only.
+  const nf::Model one = build(scene(""));
+  EXPECT_EQ(one.sliding.segments(), 0);
+}
+
 }  // namespace
