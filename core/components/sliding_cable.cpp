@@ -395,6 +395,7 @@ double solve(const Model& m, State& s, int c) {
       }
     } else {
       double T = std::max(0.0, st.tension[a]);  // warm start: last step's tension [N]
+      const double g_floor = 4.0 * (b - a + 3) * std::numeric_limits<double>::epsilon() * S;  // [m]
       for (; its < kNewtonMax; ++its) {
         double g = -S, dg = 0;
         for (int j = a; j <= b; ++j) {
@@ -409,6 +410,9 @@ double solve(const Model& m, State& s, int c) {
         // times g.
         const double kb = lnew[b] > 0 ? ea * len[b] / (lnew[b] * lnew[b]) : 0.0;
         if (std::abs(g) * kb <= tol || !(dg < 0)) break;
+        // g's own round-off (a sum of b - a + 1 lengths, each a few ulps off) is as close
+        // as it gets: on a slack run the last segment's stiffness magnifies it above tol.
+        if (std::abs(g) <= g_floor) break;
         double Tn = T - g / dg;
         if (!(Tn > 0)) Tn = 0;
         if (std::abs(Tn - T) <= 1e-15 * T) break;  // stagnated at round-off
