@@ -81,13 +81,14 @@ int cmd_study_accuracy(const std::string& scene, std::string out, const std::vec
     write_json_atomic((dir / "accuracy.json").string(),
                       {{"scene", scene}, {"overrides", overrides}, {"settings", study::to_json(rows)}});
     fs::rename(png_tmp, png);
-    std::printf("%-20s %-14s %-10s %9s %8s %8s %8s %8s %8s %8s  %s\n", "setting", "group", "status", "wall [s]", "tf",
-                "elong %", "height %", "sensor %", "device %", "max %", "pareto");
+    // sensor %: the CFC 60 peaks; raw %: the raw 10 kHz peaks, beside (not in max %)
+    std::printf("%-20s %-14s %-10s %9s %8s %8s %8s %8s %8s %8s %8s  %s\n", "setting", "group", "status", "wall [s]",
+                "tf", "elong %", "height %", "sensor %", "raw %", "device %", "max %", "pareto");
     for (const study::Outcome& o : rows)
-      std::printf("%-20s %-14s %-10s %9.2f %8.3g %8s %8s %8s %8s %8s  %s\n", o.setting.label.c_str(),
+      std::printf("%-20s %-14s %-10s %9.2f %8.3g %8s %8s %8s %8s %8s %8s  %s\n", o.setting.label.c_str(),
                   o.setting.group.c_str(), o.status.c_str(), o.wall_s, o.time_factor, pct(o.err_elongation).c_str(),
-                  pct(o.err_height).c_str(), pct(o.err_sensors).c_str(), pct(o.err_devices).c_str(),
-                  pct(o.err_max).c_str(), o.pareto ? "*" : "");
+                  pct(o.err_height).c_str(), pct(o.err_sensors).c_str(), pct(o.err_sensors_raw).c_str(),
+                  pct(o.err_devices).c_str(), pct(o.err_max).c_str(), o.pareto ? "*" : "");
     std::printf("results in %s/ (accuracy.csv, accuracy.json, accuracy.png)\n", out.c_str());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "netfall study accuracy: %s\n", e.what());

@@ -1,5 +1,7 @@
 #include "procedures/observers.h"
 
+#include "measures/channel_filter.h"
+
 #include <algorithm>
 #include <cassert>
 #include <cmath>
@@ -19,6 +21,7 @@ void SensorSampler::read(const Model& m, const State& s) {
     assert(m.sensors.kind[k] >= 0 && m.sensors.kind[k] < static_cast<int>(kinds.size()));
     value[k] = kinds[m.sensors.kind[k]].sensor_read(m, s, m.sensors.index[k]);
     max[k] = std::max(max[k], value[k]);
+    if (keep && series[k].size() < series[k].capacity()) series[k].push_back(value[k]);
   }
 }
 
@@ -35,7 +38,25 @@ void UniformSampler::start(double t_start, double dt_sample, const std::vector<d
   out = v0;
 }
 
-void SensorSampler::reset_max() { std::fill(max.begin(), max.end(), 0.0); }
+void SensorSampler::reset_max(bool keep_series, size_t samples) {
+  std::fill(max.begin(), max.end(), 0.0);
+  keep = keep_series;
+  for (std::vector<double>& v : series) {
+    v.clear();
+    if (keep) v.reserve(samples);
+  }
+}
+
+std::vector<double> SensorSampler::filtered_max(double dt, double cfc) const {
+  std::vector<double> out;
+  if (!keep || !measures::cfc_possible(dt, cfc)) return out;
+  for (const std::vector<double>& v : series) {
+    double peak = 0;  // [N]
+    for (double x : measures::cfc_filter(v, dt, cfc)) peak = std::max(peak, x);
+    out.push_back(peak);
+  }
+  return out;
+}
 
 ElementPeaks::ElementPeaks(const Model& m) {
   const std::vector<ComponentKind>& all = component_kinds();

@@ -14,11 +14,19 @@ namespace nf {
 
 // The named sensors ([[sensor]]): each reads its kind's quantity [N].
 struct SensorSampler {
-  explicit SensorSampler(const Model& m) : value(m.sensors.size(), 0.0), max(m.sensors.size(), 0.0) {}
+  explicit SensorSampler(const Model& m)
+      : value(m.sensors.size(), 0.0), max(m.sensors.size(), 0.0), series(m.sensors.size()) {}
   void read(const Model& m, const State& s);                                    // value now, and max since reset_max()
   void sample(const Model& m, const State& s, std::vector<double>& out) const;  // values now only
-  void reset_max();
-  std::vector<double> value, max;  // (n_sensor) [N]
+  // Starts a phase: clears the maxima, and keeps its series (room for `samples` reads,
+  // reserved here: none in a step) when `keep`, for filtered_max().
+  void reset_max(bool keep = false, size_t samples = 0);
+  // Each sensor's peak of the phase's series filtered at class cfc [Hz] (CFC, SAE J211-1),
+  // sampled every dt [s]; empty unless the phase kept its series and the rate allows cfc.
+  std::vector<double> filtered_max(double dt, double cfc) const;
+  std::vector<double> value, max;           // (n_sensor) [N]
+  std::vector<std::vector<double>> series;  // (n_sensor) [N] the phase's reads, when kept
+  bool keep = false;
 };
 
 // run.h5's sensor samples in a relaxation, on the phase's uniform grid t0 + k / rate: its

@@ -194,9 +194,14 @@ struct PhaseRecord {
   DeflectionTracker defl;
   ImpactTracker impact;
   Residual residual;
-  bool passed_out = false;  // a boulder went through the net and was taken out this phase
-  double v_out = 0;         // [m/s] its speed then
+  bool passed_out = false;         // a boulder went through the net and was taken out this phase
+  double v_out = 0;                // [m/s] its speed then
+  std::vector<double> sensor_cfc;  // (n_sensor) [N] the sensors' filtered peaks (empty: none)
 };
+
+// [Hz] The channel class the summary's filtered sensor peaks use: CFC 60 (SAE J211-1), as
+// the dossier reports the forces.
+constexpr double kSensorCfc = 60;
 
 // The boulders at the phase end: stopped (held by the net), or through it.
 void boulder_outcome(RunContext& c, const Phase& p, const PhaseRecord& rec, nlohmann::json& pj) {
@@ -281,8 +286,12 @@ nlohmann::json phase_json(RunContext& c, int k, const PhaseRecord& rec) {
   for (const ComponentKind& kind : component_kinds())
     if (kind.phase_summary) kind.phase_summary(m, s, span, pj, c.warnings);
   nlohmann::json sj = nlohmann::json::object();
-  for (int n = 0; n < m.sensors.size(); ++n) sj[m.sensors.name[n]] = {{"max_tension_N", c.sensors.max[n]}};
+  for (int n = 0; n < m.sensors.size(); ++n) {
+    sj[m.sensors.name[n]] = {{"max_tension_N", c.sensors.max[n]}};
+    if (!rec.sensor_cfc.empty()) sj[m.sensors.name[n]]["max_filtered_N"] = rec.sensor_cfc[n];
+  }
   pj["sensors"] = sj;
+  if (!rec.sensor_cfc.empty()) pj["sensor_filter"] = "CFC " + std::to_string(static_cast<int>(kSensorCfc));
   if (!c.peaks.name.empty()) {
     // Every reported element's peak in the phase, at the sensor rate, raw (unfiltered).
     nlohmann::json ej = nlohmann::json::array();
@@ -433,7 +442,10 @@ nlohmann::json run_phase(RunContext& c, int k) {
   rec.relax = relaxation.active();
   c.clock.set_dt(relaxation.step());
   rec.dt_min = rec.dt_max = s.dt;
-  c.sensors.reset_max();
+  // A phase on a fixed step keeps its sensors' series for their filtered peaks (a
+  // relaxation's samples are no time history).
+  const double t_sample = static_cast<double>(c.clock.sensor_every) * s.dt;  // [s]
+  c.sensors.reset_max(!rec.relax && m.sensors.size() > 0, static_cast<size_t>(p.duration / t_sample) + 2);
   c.peaks.reset();
   if (rec.relax && c.out) {
     c.sensed.assign(m.sensors.size(), 0.0);
@@ -449,6 +461,7 @@ nlohmann::json run_phase(RunContext& c, int k) {
   s.driven = p.driven ? p.boulder : -1;
   const std::vector<Vec3> x_start = s.x;
   rec.steps = c.stop ? 0 : phase_steps(c, p, rec, x_start, relaxation);
+  rec.sensor_cfc = c.sensors.filtered_max(t_sample, kSensorCfc);
   rec.relaxation = relaxation.end();  // at rest, on the real inertias
   rec.wall = std::chrono::duration<double>(Clock::now() - phase_wall0).count();
   s.driven = -1;  // the next phase lets it go

@@ -73,11 +73,15 @@ std::map<std::string, double> results_of(const nlohmann::json& summary) {
       height = p["residual_height_m"].get<double>();
     if (p.contains("sensors") && p["sensors"].is_object())
       for (auto it = p["sensors"].begin(); it != p["sensors"].end(); ++it)
-        if (it.value().contains("max_tension_N") && it.value()["max_tension_N"].is_number()) {
-          const double t = it.value()["max_tension_N"].get<double>();
-          double& slot = r.try_emplace("sensor:" + it.key(), t).first->second;
-          slot = std::max(slot, t);
-        }
+        for (const char* key : {"max_tension_N", "max_filtered_N"})
+          if (it.value().contains(key) && it.value()[key].is_number()) {
+            // The filtered peak is the sensor's result (laboratories' CFC 60); the raw
+            // peak of the 10 kHz samples is kept beside it.
+            const double t = it.value()[key].get<double>();
+            const std::string name = (std::string(key) == "max_filtered_N" ? "sensor:" : "sensor_raw:") + it.key();
+            double& slot = r.try_emplace(name, t).first->second;
+            slot = std::max(slot, t);
+          }
     if (p.contains("devices") && p["devices"].is_object() && !p["devices"].empty()) devices = &p["devices"];
   }
   if (std::isfinite(elong)) r["elongation_m"] = elong;
@@ -130,13 +134,14 @@ std::vector<Outcome> run_accuracy(const std::string& scene, const std::vector<st
 void compare(std::vector<Outcome>& rows) {
   if (rows.empty()) return;
   const Outcome& ref = rows.front();
-  double sensor_scale = 0, device_scale = 0;
+  double sensor_scale = 0, raw_scale = 0, device_scale = 0;
   for (const auto& [k, v] : ref.values) {
     if (k.rfind("sensor:", 0) == 0) sensor_scale = std::max(sensor_scale, std::abs(v));
+    if (k.rfind("sensor_raw:", 0) == 0) raw_scale = std::max(raw_scale, std::abs(v));
     if (k.rfind("device:", 0) == 0) device_scale = std::max(device_scale, std::abs(v));
   }
   for (Outcome& o : rows) {
-    o.err_elongation = o.err_height = o.err_sensors = o.err_devices = o.err_max = kNaN;
+    o.err_elongation = o.err_height = o.err_sensors = o.err_sensors_raw = o.err_devices = o.err_max = kNaN;
     if (o.status != "completed") continue;
     auto rel = [&](const char* key) {
       const auto a = ref.values.find(key);
@@ -160,6 +165,7 @@ void compare(std::vector<Outcome>& rows) {
       return w;
     };
     o.err_sensors = worst("sensor:", sensor_scale);
+    o.err_sensors_raw = worst("sensor_raw:", raw_scale);  // beside, not in err_max
     // Devices that barely move (< 1 mm at most) carry no signal worth a ratio.
     o.err_devices = worst("device:", device_scale > 1e-3 ? device_scale : 0.0);
     double m = kNaN;
@@ -186,15 +192,16 @@ std::string to_csv(const std::vector<Outcome>& rows) {
     for (const auto& kv : o.values) keys.insert(kv.first);
   std::string s =
       "group,label,overrides,status,dt_s,wall_s,time_factor,balance_error_rel,added_mass_rel,"
-      "err_elongation,err_residual_height,err_sensors,err_devices,err_max,reference,pareto";
+      "err_elongation,err_residual_height,err_sensors,err_sensors_raw,err_devices,err_max,reference,pareto";
   for (const std::string& k : keys) s += "," + k;
   s += "\n";
   for (const Outcome& o : rows) {
     s += csv_quote(o.setting.group) + "," + csv_quote(o.setting.label) + "," + csv_quote(joined(o.setting.sets)) + "," +
          o.status + "," + csv_cell(o.dt) + "," + csv_cell(o.wall_s) + "," + csv_cell(o.time_factor) + "," +
          csv_cell(o.balance_error) + "," + csv_cell(o.added_mass_rel) + "," + csv_cell(o.err_elongation) + "," +
-         csv_cell(o.err_height) + "," + csv_cell(o.err_sensors) + "," + csv_cell(o.err_devices) + "," +
-         csv_cell(o.err_max) + "," + (o.reference ? "1" : "0") + "," + (o.pareto ? "1" : "0");
+         csv_cell(o.err_height) + "," + csv_cell(o.err_sensors) + "," + csv_cell(o.err_sensors_raw) + "," +
+         csv_cell(o.err_devices) + "," + csv_cell(o.err_max) + "," + (o.reference ? "1" : "0") + "," +
+         (o.pareto ? "1" : "0");
     for (const std::string& k : keys) {
       const auto it = o.values.find(k);
       s += "," + (it == o.values.end() ? std::string() : csv_cell(it->second));
@@ -218,11 +225,9 @@ nlohmann::json to_json(const std::vector<Outcome>& rows) {
     r["time_factor"] = o.time_factor;
     r["balance_error_rel"] = num_or_null(o.balance_error);
     r["added_mass_rel"] = o.added_mass_rel;
-    r["errors"] = {{"elongation", num_or_null(o.err_elongation)},
-                   {"residual_height", num_or_null(o.err_height)},
-                   {"sensors", num_or_null(o.err_sensors)},
-                   {"devices", num_or_null(o.err_devices)},
-                   {"max", num_or_null(o.err_max)}};
+    r["errors"] = {{"elongation", num_or_null(o.err_elongation)}, {"residual_height", num_or_null(o.err_height)},
+                   {"sensors", num_or_null(o.err_sensors)},       {"sensors_raw", num_or_null(o.err_sensors_raw)},
+                   {"devices", num_or_null(o.err_devices)},       {"max", num_or_null(o.err_max)}};
     r["reference"] = o.reference;
     r["pareto"] = o.pareto;
     r["values"] = o.values;

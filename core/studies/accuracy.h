@@ -36,7 +36,10 @@ struct Outcome {
   // value; sensors (devices) the largest relative difference over those carrying at least
   // a tenth of the reference's largest peak tension (elongation); max: the largest of the
   // four. NaN when not available.
-  double err_elongation = kNaN, err_height = kNaN, err_sensors = kNaN, err_devices = kNaN, err_max = kNaN;
+  // [-] against the reference; err_sensors from the CFC 60 peaks, err_sensors_raw from the
+  // raw ones (beside: not in err_max)
+  double err_elongation = kNaN, err_height = kNaN, err_sensors = kNaN, err_sensors_raw = kNaN, err_devices = kNaN,
+         err_max = kNaN;
   bool reference = false;  // the finest setting, the others' yardstick
   bool pareto = false;     // no other setting is both faster and more accurate
 };

@@ -112,13 +112,13 @@ TEST(AccuracyStudy, ErrorsAndParetoFrontMatchAHandComputation) {
   EXPECT_EQ(line.rfind("group,label,overrides,status,", 0), 0u) << line;
   int lines = 0;
   while (std::getline(in, line)) {
-    // group,label,overrides are quoted without commas here: field 15 (0-based) is pareto.
+    // group,label,overrides are quoted without commas here: field 16 (0-based) is pareto.
     std::vector<std::string> f;
     std::stringstream ls(line);
     for (std::string x; std::getline(ls, x, ',');) f.push_back(x);
-    ASSERT_GT(f.size(), 15u) << line;
-    EXPECT_EQ(f[15], rows[lines].pareto ? "1" : "0") << line;
-    EXPECT_EQ(f[14], rows[lines].reference ? "1" : "0") << line;
+    ASSERT_GT(f.size(), 16u) << line;
+    EXPECT_EQ(f[16], rows[lines].pareto ? "1" : "0") << line;
+    EXPECT_EQ(f[15], rows[lines].reference ? "1" : "0") << line;
     ++lines;
   }
   EXPECT_EQ(lines, 5);
@@ -130,13 +130,14 @@ TEST(AccuracyStudy, ResultsAreReadFromTheFirstImpactOn) {
     {"type": "equilibrium", "max_deflection_m": 0.2, "residual_height_m": 2.5,
      "sensors": {"S1": {"max_tension_N": 9000}}, "devices": {"D1": 0.0}},
     {"type": "impact", "max_deflection_m": 1.5, "residual_height_m": 1.9,
-     "sensors": {"S1": {"max_tension_N": 5000}}, "devices": {"D1": 0.3}},
+     "sensors": {"S1": {"max_tension_N": 5000, "max_filtered_N": 4200}}, "devices": {"D1": 0.3}},
     {"type": "equilibrium", "max_deflection_m": 1.2, "residual_height_m": 2.0,
      "sensors": {"S1": {"max_tension_N": 6000}}, "devices": {"D1": 0.31}}]})");
   const auto r = nf::study::results_of(s);
   EXPECT_DOUBLE_EQ(r.at("elongation_m"), 1.5);       // the largest after the launch
   EXPECT_DOUBLE_EQ(r.at("residual_height_m"), 2.0);  // the last one
-  EXPECT_DOUBLE_EQ(r.at("sensor:S1"), 6000);         // the settling transient (9 kN) is not a result
+  EXPECT_DOUBLE_EQ(r.at("sensor:S1"), 4200);         // the filtered peak (a relaxation has none)
+  EXPECT_DOUBLE_EQ(r.at("sensor_raw:S1"), 6000);     // the settling transient (9 kN) is not a result
   EXPECT_DOUBLE_EQ(r.at("device:D1"), 0.31);         // cumulative: the last phase's
 }
 

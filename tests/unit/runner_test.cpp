@@ -1,5 +1,7 @@
 // The procedure runner: what it does on its own initiative during the phases.
 #include "procedures/runner.h"
+#include "io/run_file.h"
+#include "measures/channel_filter.h"
 
 #include <gtest/gtest.h>
 
@@ -239,6 +241,42 @@ duration = 0.1
   } catch (const SceneError& e) {
     EXPECT_NE(std::string(e.what()).find("perturbation"), std::string::npos) << e.what();
   }
+}
+
+// An impact's sensors report their CFC 60 peak (as laboratories filter forces, SAE J211-1)
+// beside the raw one: the filter applied to run.h5's samples of the phase gives it; a
+// relaxation (no time history) reports none.
+TEST(Runner, ImpactSensorsReportTheirFilteredPeak) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("nf_cfc_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const Model m = load_model(std::string(NETFALL_SOURCE_DIR) + "/templates/scenes/barrier_small.toml", {});
+  prepare_run_folder(dir.string(), false);
+  RunOptions opt;
+  opt.out_dir = dir.string();
+  const RunResult r = run(m, opt);
+  ASSERT_TRUE(r.completed) << r.message;
+  const auto& eq = r.summary["phases"][0];
+  const auto& imp = r.summary["phases"][1];
+  EXPECT_FALSE(eq.contains("sensor_filter"));
+  EXPECT_FALSE(eq["sensors"].begin().value().contains("max_filtered_N"));
+  EXPECT_EQ(imp["sensor_filter"], "CFC 60");
+  const RunReader rr((dir / "run.h5").string());
+  const std::vector<double> t = rr.sensor_times();
+  const double t0 = imp["t_start"].get<double>(), t1 = imp["t_end"].get<double>();
+  for (int k = 0; k < rr.n_sensors(); ++k) {
+    const std::vector<double> all = rr.sensor_series(k);
+    std::vector<double> phase;
+    for (size_t i = 0; i < t.size(); ++i)
+      if (t[i] > t0 && t[i] <= t1 + 1e-12) phase.push_back(all[i]);
+    ASSERT_GT(phase.size(), 100u);
+    double peak = 0;
+    for (double x : measures::cfc_filter(phase, 1 / m.output.force_rate, 60)) peak = std::max(peak, x);
+    const auto& sj = imp["sensors"][rr.sensor_names()[k]];
+    EXPECT_NEAR(sj["max_filtered_N"].get<double>(), peak, 1e-9 * peak) << rr.sensor_names()[k];
+    EXPECT_GT(sj["max_filtered_N"].get<double>(), 0);
+  }
+  fs::remove_all(dir);
 }
 
 }  // namespace
