@@ -175,7 +175,8 @@ bool polyhedron_line(const Shape& sh, const Vec3& a, const Vec3& b, LinePenetrat
     }
     tn = std::max(t, tn);
     add_linear_piece(-al[k], -be[k], t, tn, sh.normal[k], r);
-    if (jn < 0) break;
+    // phi is convex: outside and rising at the piece's end, it stays outside to t = 1.
+    if (jn < 0 || (be[k] >= 0 && al[k] + be[k] * tn >= 0)) break;
     t = tn;
     k = jn;
   }
