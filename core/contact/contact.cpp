@@ -84,25 +84,24 @@ inline double closest_param(const Vec3& a, const Vec3& d, const Vec3& c) {
   return dd > 0 ? clamp01((c - a).dot(d) / dd) : 0;
 }
 
-}  // namespace
-
-double segment_depth(const Shape& sh, const Vec3& a, const Vec3& b, double& t, Vec3& N) {
-  // phi(t) = max_k (alpha_k + beta_k t), convex: walk its upper envelope from t = 0. Each
-  // face's alpha and beta are computed once (the walk visits every face per kink).
-  // (polyhedron_from_planes builds 1 to kMaxFaces faces; the clamp says so to the compiler)
-  const int nf = std::clamp(static_cast<int>(sh.normal.size()), 1, Shape::kMaxFaces);
-  double al[Shape::kMaxFaces], be[Shape::kMaxFaces];
-  const Vec3 d = b - a;
-  int k = 0;
-  for (int j = 0; j < nf; ++j) {
-    al[j] = sh.normal[j].dot(a) - sh.offset[j];
-    be[j] = sh.normal[j].dot(d);
-    if (al[j] > al[k] || (al[j] == al[k] && be[j] > be[k])) k = j;
+// The face lines of phi(t) = max_k (alpha_k + beta_k t) along a + t (b - a) in the body
+// frame, each face's alpha and beta computed once (a walk of the envelope visits every face
+// per kink), and k0, the line on top at t = 0.
+struct FaceLines {
+  FaceLines(const Shape& sh, const Vec3& a, const Vec3& b) {
+    // (polyhedron_from_planes builds 1 to kMaxFaces faces; the clamp says so to the compiler)
+    nf = std::clamp(static_cast<int>(sh.normal.size()), 1, Shape::kMaxFaces);
+    const Vec3 d = b - a;
+    for (int j = 0; j < nf; ++j) {
+      al[j] = sh.normal[j].dot(a) - sh.offset[j];
+      be[j] = sh.normal[j].dot(d);
+      if (al[j] > al[k0] || (al[j] == al[k0] && be[j] > be[k0])) k0 = j;
+    }
   }
-  t = 0;
-  for (int guard = 0; guard < nf + 1; ++guard) {
-    if (be[k] >= 0) break;  // rising from here: minimum at t
-    double tn = 1;
+  // The envelope's next kink after line k: the line that rises above it first and where
+  // (tn), or -1 and tn = 1 when line k stays on top to t = 1.
+  int next(int k, double& tn) const {
+    tn = 1;
     int jn = -1;
     for (int j = 0; j < nf; ++j) {
       if (be[j] <= be[k]) continue;
@@ -112,6 +111,25 @@ double segment_depth(const Shape& sh, const Vec3& a, const Vec3& b, double& t, V
         jn = j;
       }
     }
+    return jn;
+  }
+  int nf = 1, k0 = 0;
+  double al[Shape::kMaxFaces], be[Shape::kMaxFaces];  // [m]
+};
+
+}  // namespace
+
+double segment_depth(const Shape& sh, const Vec3& a, const Vec3& b, double& t, Vec3& N) {
+  // phi(t) = max_k (alpha_k + beta_k t), convex: walk its upper envelope from t = 0.
+  const FaceLines f(sh, a, b);
+  const double* al = f.al;
+  const double* be = f.be;
+  int k = f.k0;
+  t = 0;
+  for (int guard = 0; guard < f.nf + 1; ++guard) {
+    if (be[k] >= 0) break;  // rising from here: minimum at t
+    double tn;
+    const int jn = f.next(k, tn);
     if (jn < 0) {
       t = 1;  // line k stays on top and keeps falling to the end
       N = sh.normal[k];
@@ -151,32 +169,17 @@ inline void add_linear_piece(double p, double q, double u, double v, const Vec3&
 bool polyhedron_line(const Shape& sh, const Vec3& a, const Vec3& b, LinePenetration& r) {
   // psi(t) = -max_k (alpha_k + beta_k t): walk the upper envelope of the face lines from
   // t = 0 to 1 (as segment_depth does), integrating each face's piece.
-  const int nf = std::clamp(static_cast<int>(sh.normal.size()), 1, Shape::kMaxFaces);
-  double al[Shape::kMaxFaces], be[Shape::kMaxFaces];
-  const Vec3 d = b - a;
-  int k = 0;
-  for (int j = 0; j < nf; ++j) {
-    al[j] = sh.normal[j].dot(a) - sh.offset[j];
-    be[j] = sh.normal[j].dot(d);
-    if (al[j] > al[k] || (al[j] == al[k] && be[j] > be[k])) k = j;
-  }
+  const FaceLines f(sh, a, b);
+  int k = f.k0;
   r = LinePenetration{};
   double t = 0;
-  for (int guard = 0; guard < nf + 1 && t < 1; ++guard) {
-    double tn = 1;
-    int jn = -1;
-    for (int j = 0; j < nf; ++j) {
-      if (be[j] <= be[k]) continue;
-      const double tj = (al[k] - al[j]) / (be[j] - be[k]);
-      if (tj < tn || (tj == tn && jn >= 0 && be[j] > be[jn])) {
-        tn = tj;
-        jn = j;
-      }
-    }
+  for (int guard = 0; guard < f.nf + 1 && t < 1; ++guard) {
+    double tn;
+    const int jn = f.next(k, tn);
     tn = std::max(t, tn);
-    add_linear_piece(-al[k], -be[k], t, tn, sh.normal[k], r);
+    add_linear_piece(-f.al[k], -f.be[k], t, tn, sh.normal[k], r);
     // phi is convex: outside and rising at the piece's end, it stays outside to t = 1.
-    if (jn < 0 || (be[k] >= 0 && al[k] + be[k] * tn >= 0)) break;
+    if (jn < 0 || (f.be[k] >= 0 && f.al[k] + f.be[k] * tn >= 0)) break;
     t = tn;
     k = jn;
   }
