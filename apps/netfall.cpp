@@ -220,6 +220,12 @@ int main(int argc, char** argv) {
                 "\"sliding solver\", \"ring law\", round-off");
   bool recompute = false;
   accuracy->add_flag("--recompute", recompute, "no runs: read DIR/accuracy.json, compute its errors again, rewrite");
+  int replicates = 1;
+  accuracy
+      ->add_option("--replicates", replicates,
+                   "runs per setting, the r-th with its free nodes moved r x 1e-12 m: the band of their "
+                   "largest error (default 1)")
+      ->check(CLI::Range(1, 100));
 
   CLI::App* sens_study = study->add_subcommand("sensitivity",
                                                "the scene run once per [[sensitivity]] entry "
@@ -257,7 +263,7 @@ int main(int argc, char** argv) {
   if (*report) return nf::app::cmd_report(dir, test, sensitivity);
   if (*recover) return nf::app::cmd_recover(dir);
   if (*exp) return nf::app::cmd_export(dir, csv, vtk, every, out);
-  if (*accuracy) return nf::app::cmd_study_accuracy(scene, out, sets, only, force, quiet, recompute);
+  if (*accuracy) return nf::app::cmd_study_accuracy(scene, out, sets, only, force, quiet, recompute, replicates);
   if (*sens_study) return nf::app::cmd_study_sensitivity(scene, out, sets, only, force, quiet);
   if (*certify) return nf::app::cmd_certify(scene, test, energy, out, sets, force, quiet, movie, sensitivity);
   if (*compare) return nf::app::cmd_compare(compare_dirs, compare_out);

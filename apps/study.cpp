@@ -30,7 +30,7 @@ std::string pct(double e) {
 }  // namespace
 
 int cmd_study_accuracy(const std::string& scene, std::string out, const std::vector<std::string>& sets,
-                       const std::vector<std::string>& only, bool force, bool quiet, bool recompute) {
+                       const std::vector<std::string>& only, bool force, bool quiet, bool recompute, int replicates) {
   Model base;
   try {
     base = load_model(scene, sets);
@@ -70,7 +70,7 @@ int cmd_study_accuracy(const std::string& scene, std::string out, const std::vec
         std::fprintf(stderr, "[%d/%d] %-20s %-10s wall %7.2f s  elongation %s m\n", i + 1, n, o.setting.label.c_str(),
                      o.status.c_str(), o.wall_s, e == o.values.end() ? "-" : std::to_string(e->second).c_str());
       };
-      rows = study::run_accuracy(scene, sets, settings, on);
+      rows = study::run_accuracy(scene, sets, settings, on, replicates);
     }
     // The chart (what can fail) first, under a temporary name; the table and the JSON are
     // written atomically; the chart is renamed into place last.
@@ -82,13 +82,18 @@ int cmd_study_accuracy(const std::string& scene, std::string out, const std::vec
                       {{"scene", scene}, {"overrides", overrides}, {"settings", study::to_json(rows)}});
     fs::rename(png_tmp, png);
     // sensor %: the CFC 60 peaks; raw %: the raw 10 kHz peaks, beside (not in max %)
-    std::printf("%-20s %-14s %-10s %9s %8s %8s %8s %8s %8s %8s %8s  %s\n", "setting", "group", "status", "wall [s]",
-                "tf", "elong %", "height %", "sensor %", "raw %", "device %", "max %", "pareto");
-    for (const study::Outcome& o : rows)
-      std::printf("%-20s %-14s %-10s %9.2f %8.3g %8s %8s %8s %8s %8s %8s  %s\n", o.setting.label.c_str(),
+    // max band: the largest error's range over the setting's replicate runs (--replicates)
+    std::printf("%-20s %-14s %-10s %9s %8s %8s %8s %8s %8s %8s %8s %15s  %s\n", "setting", "group", "status",
+                "wall [s]", "tf", "elong %", "height %", "sensor %", "raw %", "device %", "max %", "max band %",
+                "pareto");
+    for (const study::Outcome& o : rows) {
+      const std::string band =
+          std::isfinite(o.err_max_lo) ? pct(o.err_max_lo) + "-" + pct(o.err_max_hi) : std::string("-");
+      std::printf("%-20s %-14s %-10s %9.2f %8.3g %8s %8s %8s %8s %8s %8s %15s  %s\n", o.setting.label.c_str(),
                   o.setting.group.c_str(), o.status.c_str(), o.wall_s, o.time_factor, pct(o.err_elongation).c_str(),
                   pct(o.err_height).c_str(), pct(o.err_sensors).c_str(), pct(o.err_sensors_raw).c_str(),
-                  pct(o.err_devices).c_str(), pct(o.err_max).c_str(), o.pareto ? "*" : "");
+                  pct(o.err_devices).c_str(), pct(o.err_max).c_str(), band.c_str(), o.pareto ? "*" : "");
+    }
     std::printf("results in %s/ (accuracy.csv, accuracy.json, accuracy.png)\n", out.c_str());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "netfall study accuracy: %s\n", e.what());

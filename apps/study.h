@@ -11,7 +11,7 @@ namespace nf::app {
 // runs/<scene>_accuracy). recompute: no run, DIR/accuracy.json's table re-read and its
 // errors, front and files written again.
 int cmd_study_accuracy(const std::string& scene, std::string out, const std::vector<std::string>& sets,
-                       const std::vector<std::string>& only, bool force, bool quiet, bool recompute);
+                       const std::vector<std::string>& only, bool force, bool quiet, bool recompute, int replicates);
 
 // Runs the scene as it stands and once per [[sensitivity]] entry (those named in only,
 // when given) and writes DIR/sensitivity.csv and sensitivity.json (DIR default:

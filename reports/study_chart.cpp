@@ -61,7 +61,7 @@ void write_accuracy_chart(const std::vector<study::Outcome>& rows, const std::st
     w1 = std::max(w1, o.wall_s);
     if (!o.reference && std::isfinite(o.err_max) && o.err_max > 0) {
       e0 = std::min(e0, 100 * o.err_max);
-      e1 = std::max(e1, 100 * o.err_max);
+      e1 = std::max(e1, 100 * (std::isfinite(o.err_max_hi) ? std::max(o.err_max, o.err_max_hi) : o.err_max));
     }
   }
   if (!(w1 > 0)) w0 = 0.1, w1 = 1;
@@ -128,6 +128,15 @@ void write_accuracy_chart(const std::vector<study::Outcome>& rows, const std::st
     }
     const QPointF c(X(o.wall_s), Y(o.reference ? ref_e : std::max(100 * o.err_max, std::pow(10.0, ya + 1))));
     const QColor col = group_colour(o.setting.group);
+    if (!o.reference && std::isfinite(o.err_max_lo) && std::isfinite(o.err_max_hi)) {
+      // The band of the setting's replicate runs (round-off apart), capped at both ends.
+      const double floor_e = std::pow(10.0, ya + 1);  // [%] the axis' bottom
+      const double y0 = Y(std::max(100 * o.err_max_lo, floor_e)), y1 = Y(std::max(100 * o.err_max_hi, floor_e));
+      p.setPen(QPen(col.darker(130), 1.5));
+      p.drawLine(QPointF(c.x(), y0), QPointF(c.x(), y1));
+      p.drawLine(QPointF(c.x() - 5, y0), QPointF(c.x() + 5, y0));
+      p.drawLine(QPointF(c.x() - 5, y1), QPointF(c.x() + 5, y1));
+    }
     if (o.pareto) {
       p.setPen(QPen(QColor(255, 140, 0), 2.5));
       p.setBrush(Qt::NoBrush);
@@ -165,9 +174,12 @@ void write_accuracy_chart(const std::vector<study::Outcome>& rows, const std::st
   p.setPen(Qt::black);
   p.drawText(QRectF(L, 20, W - L - 20, 30), Qt::AlignLeft, QString::fromStdString(title));
   p.setFont(f);
+  const bool bands = std::any_of(rows.begin(), rows.end(), [](const auto& o) { return !o.replicates.empty(); });
   p.drawText(QRectF(L, 56, W - L - 20, 22), Qt::AlignLeft,
-             "each point: one run of the scene under one setting; circled: the Pareto front (no setting is both faster "
-             "and more accurate)");
+             bands ? "each point: the first run of a setting, its bar the range over its runs moved at round-off; "
+                     "circled: the Pareto front (no setting is both faster and more accurate)"
+                   : "each point: one run of the scene under one setting; circled: the Pareto front (no setting is "
+                     "both faster and more accurate)");
   double ly = T + 10;
   const double lx = L + pw + 24;
   std::map<std::string, bool> seen;

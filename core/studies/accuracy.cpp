@@ -26,6 +26,20 @@ std::string dt_set(double dt) { return "solver.dt=" + num(dt); }
 
 nlohmann::json num_or_null(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
 
+// [m] The solver.perturbation the overrides set (the last one), 0 when none does.
+double perturbation_of(const std::vector<std::string>& sets) {
+  const std::string key = "solver.perturbation=";
+  double p = 0;
+  for (const std::string& s : sets)
+    if (s.rfind(key, 0) == 0) p = std::stod(s.substr(key.size()));
+  return p;
+}
+
+// The override that moves the free nodes for replicate rep (from 1) of a setting.
+std::string replicate_set(const std::vector<std::string>& sets, int rep) {
+  return "solver.perturbation=" + num(perturbation_of(sets) + rep * 1e-12);
+}
+
 }  // namespace
 
 std::vector<Setting> default_settings(double dt, double dt_crit, bool has_sliding, bool has_plasticity) {
@@ -93,7 +107,7 @@ std::map<std::string, double> results_of(const nlohmann::json& summary) {
 }
 
 std::vector<Outcome> run_accuracy(const std::string& scene, const std::vector<std::string>& base_sets,
-                                  const std::vector<Setting>& settings, const OnOutcome& on_outcome) {
+                                  const std::vector<Setting>& settings, const OnOutcome& on_outcome, int replicates) {
   // The file is read once: every setting runs the same scene even if the file changes.
   const SceneDoc original = SceneDoc::load(scene);
   const std::string text = original.text(), file = original.file();
@@ -117,6 +131,12 @@ std::vector<Outcome> run_accuracy(const std::string& scene, const std::vector<st
       o.time_factor = j.value("time_factor", 0.0);
       o.balance_error = j["energy"].value("balance_error_rel", kNaN);
       if (r.completed) o.values = results_of(j);
+      for (int rep = 1; rep < replicates && r.completed; ++rep) {
+        std::vector<std::string> rs = sets;
+        rs.push_back(replicate_set(sets, rep));
+        const RunResult rr = run(model_with(text, file, rs), RunOptions{});
+        o.replicates.push_back(rr.completed ? results_of(rr.summary) : std::map<std::string, double>{});
+      }
     } catch (const SceneError& e) {
       o.status = "refused";
       o.message = e.what();
@@ -140,17 +160,20 @@ void compare(std::vector<Outcome>& rows) {
     if (k.rfind("sensor_raw:", 0) == 0) raw_scale = std::max(raw_scale, std::abs(v));
     if (k.rfind("device:", 0) == 0) device_scale = std::max(device_scale, std::abs(v));
   }
-  for (Outcome& o : rows) {
-    o.err_elongation = o.err_height = o.err_sensors = o.err_sensors_raw = o.err_devices = o.err_max = kNaN;
-    if (o.status != "completed") continue;
+  // The errors of one run's results against the reference's.
+  struct Errors {
+    double elongation = kNaN, height = kNaN, sensors = kNaN, sensors_raw = kNaN, devices = kNaN, max = kNaN;
+  };
+  auto errors_of = [&](const std::map<std::string, double>& values) {
+    Errors x;
     auto rel = [&](const char* key) {
       const auto a = ref.values.find(key);
-      const auto b = o.values.find(key);
-      if (a == ref.values.end() || b == o.values.end() || a->second == 0) return kNaN;
+      const auto b = values.find(key);
+      if (a == ref.values.end() || b == values.end() || a->second == 0) return kNaN;
       return std::abs(b->second - a->second) / std::abs(a->second);
     };
-    o.err_elongation = rel("elongation_m");
-    o.err_height = rel("residual_height_m");
+    x.elongation = rel("elongation_m");
+    x.height = rel("residual_height_m");
     // Each sensor (device) against its own reference value, among those that carry at
     // least a tenth of the largest reference value (the rest is noise on a small load).
     auto worst = [&](const char* prefix, double scale) {
@@ -158,20 +181,34 @@ void compare(std::vector<Outcome>& rows) {
       double w = 0;
       for (const auto& [k, v] : ref.values) {
         if (k.rfind(prefix, 0) != 0 || std::abs(v) < 0.1 * scale) continue;
-        const auto b = o.values.find(k);
-        if (b == o.values.end()) return kNaN;
+        const auto b = values.find(k);
+        if (b == values.end()) return kNaN;
         w = std::max(w, std::abs(b->second - v) / std::abs(v));
       }
       return w;
     };
-    o.err_sensors = worst("sensor:", sensor_scale);
-    o.err_sensors_raw = worst("sensor_raw:", raw_scale);  // beside, not in err_max
+    x.sensors = worst("sensor:", sensor_scale);
+    x.sensors_raw = worst("sensor_raw:", raw_scale);  // beside, not in max
     // Devices that barely move (< 1 mm at most) carry no signal worth a ratio.
-    o.err_devices = worst("device:", device_scale > 1e-3 ? device_scale : 0.0);
-    double m = kNaN;
-    for (double e : {o.err_elongation, o.err_height, o.err_sensors, o.err_devices})
-      if (std::isfinite(e)) m = std::isfinite(m) ? std::max(m, e) : e;
-    o.err_max = m;
+    x.devices = worst("device:", device_scale > 1e-3 ? device_scale : 0.0);
+    for (double e : {x.elongation, x.height, x.sensors, x.devices})
+      if (std::isfinite(e)) x.max = std::isfinite(x.max) ? std::max(x.max, e) : e;
+    return x;
+  };
+  for (Outcome& o : rows) {
+    o.err_elongation = o.err_height = o.err_sensors = o.err_sensors_raw = o.err_devices = o.err_max = kNaN;
+    o.err_max_lo = o.err_max_hi = kNaN;
+    if (o.status != "completed") continue;
+    const Errors x = errors_of(o.values);
+    o.err_elongation = x.elongation, o.err_height = x.height, o.err_sensors = x.sensors;
+    o.err_sensors_raw = x.sensors_raw, o.err_devices = x.devices, o.err_max = x.max;
+    if (o.replicates.empty()) continue;
+    o.err_max_lo = o.err_max_hi = o.err_max;
+    for (const auto& v : o.replicates) {
+      const double e = errors_of(v).max;  // a replicate that did not complete: NaN, no band
+      o.err_max_lo = std::min(o.err_max_lo, e), o.err_max_hi = std::max(o.err_max_hi, e);
+      if (!std::isfinite(e)) o.err_max_lo = o.err_max_hi = kNaN;
+    }
   }
   for (Outcome& o : rows) {
     o.pareto = false;
@@ -192,7 +229,8 @@ std::string to_csv(const std::vector<Outcome>& rows) {
     for (const auto& kv : o.values) keys.insert(kv.first);
   std::string s =
       "group,label,overrides,status,dt_s,wall_s,time_factor,balance_error_rel,added_mass_rel,"
-      "err_elongation,err_residual_height,err_sensors,err_sensors_raw,err_devices,err_max,reference,pareto";
+      "err_elongation,err_residual_height,err_sensors,err_sensors_raw,err_devices,err_max,reference,pareto,"
+      "err_max_lo,err_max_hi";
   for (const std::string& k : keys) s += "," + k;
   s += "\n";
   for (const Outcome& o : rows) {
@@ -201,7 +239,7 @@ std::string to_csv(const std::vector<Outcome>& rows) {
          csv_cell(o.balance_error) + "," + csv_cell(o.added_mass_rel) + "," + csv_cell(o.err_elongation) + "," +
          csv_cell(o.err_height) + "," + csv_cell(o.err_sensors) + "," + csv_cell(o.err_sensors_raw) + "," +
          csv_cell(o.err_devices) + "," + csv_cell(o.err_max) + "," + (o.reference ? "1" : "0") + "," +
-         (o.pareto ? "1" : "0");
+         (o.pareto ? "1" : "0") + "," + csv_cell(o.err_max_lo) + "," + csv_cell(o.err_max_hi);
     for (const std::string& k : keys) {
       const auto it = o.values.find(k);
       s += "," + (it == o.values.end() ? std::string() : csv_cell(it->second));
@@ -231,6 +269,10 @@ nlohmann::json to_json(const std::vector<Outcome>& rows) {
     r["reference"] = o.reference;
     r["pareto"] = o.pareto;
     r["values"] = o.values;
+    if (!o.replicates.empty()) {
+      r["replicates"] = o.replicates;
+      r["errors"]["max_band"] = {num_or_null(o.err_max_lo), num_or_null(o.err_max_hi)};
+    }
     a.push_back(std::move(r));
   }
   return a;
@@ -251,6 +293,7 @@ std::vector<Outcome> from_json(const nlohmann::json& settings) {
     o.balance_error = r["balance_error_rel"].is_number() ? r["balance_error_rel"].get<double>() : kNaN;
     o.added_mass_rel = r.value("added_mass_rel", 0.0);
     o.values = r.at("values").get<std::map<std::string, double>>();
+    if (r.contains("replicates")) o.replicates = r["replicates"].get<std::vector<std::map<std::string, double>>>();
     o.reference = r.value("reference", false);
     rows.push_back(std::move(o));
   }

@@ -30,16 +30,21 @@ struct Outcome {
   double time_factor = 0;     // [-] wall / simulated
   double balance_error = 0;   // [-] energy ledger
   double added_mass_rel = 0;  // [-] mass scaling
-  // Results: "elongation_m", "residual_height_m", "sensor:<name>" [N], "device:<name>" [m].
+  // Results: "elongation_m", "residual_height_m", "sensor:<name>" (CFC 60 peak) and
+  // "sensor_raw:<name>" (raw peak) [N], "device:<name>" [m].
   std::map<std::string, double> values;
   // Errors against the reference [-]: elongation and height relative to the reference
-  // value; sensors (devices) the largest relative difference over those carrying at least
-  // a tenth of the reference's largest peak tension (elongation); max: the largest of the
-  // four. NaN when not available.
-  // [-] against the reference; err_sensors from the CFC 60 peaks, err_sensors_raw from the
-  // raw ones (beside: not in err_max)
+  // value; sensors (raw sensors, devices) the largest relative difference over those
+  // carrying at least a tenth of the reference's largest peak (elongation); max: the
+  // largest of elongation, height, sensors and devices (the raw peaks are beside it). NaN
+  // when not available.
   double err_elongation = kNaN, err_height = kNaN, err_sensors = kNaN, err_sensors_raw = kNaN, err_devices = kNaN,
          err_max = kNaN;
+  // The same setting's replicate runs (--replicates), each with its free nodes moved at
+  // round-off (solver.perturbation = r 1e-12 m): their results, and the band of err_max
+  // over the setting's runs, the first included [-] (both NaN with one run).
+  std::vector<std::map<std::string, double>> replicates;
+  double err_max_lo = kNaN, err_max_hi = kNaN;
   bool reference = false;  // the finest setting, the others' yardstick
   bool pareto = false;     // no other setting is both faster and more accurate
 };
@@ -56,8 +61,12 @@ using OnOutcome = std::function<void(const Outcome&, int, int)>;
 // Runs the scene (with base overrides) under every setting, in order, on this thread; the
 // file is read once, at the start (SceneError when it cannot be read or parsed).
 // The reference runs first; its failure throws std::runtime_error (nothing to compare).
+// With replicates > 1 each setting runs that many times, the r-th (from 0) with
+// solver.perturbation = r 1e-12 m added to its own: the errors stay the first run's, and
+// err_max_lo / err_max_hi give their band (a path-dependent quantity shows as a wide one).
 std::vector<Outcome> run_accuracy(const std::string& scene, const std::vector<std::string>& base_sets,
-                                  const std::vector<Setting>& settings, const OnOutcome& on_outcome = {});
+                                  const std::vector<Setting>& settings, const OnOutcome& on_outcome = {},
+                                  int replicates = 1);
 
 // Marks the Pareto front (completed settings only) and fills the errors.
 void compare(std::vector<Outcome>& rows);

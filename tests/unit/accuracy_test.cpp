@@ -125,6 +125,24 @@ TEST(AccuracyStudy, ErrorsAndParetoFrontMatchAHandComputation) {
   EXPECT_NE(csv.find("sensor:S1"), std::string::npos);
 }
 
+// Replicate runs give each setting the band of its largest error, its first run included;
+// a replicate that did not complete leaves no band.
+TEST(AccuracyStudy, ReplicatesGiveTheBandOfTheLargestError) {
+  std::vector<Outcome> rows = {row("ref", 10, 1.0, 2.0, 100, 50, 0.5), row("A", 1, 1.1, 2.0, 100, 50, 0.5),
+                               row("B", 2, 1.0, 2.0, 100, 50, 0.5)};
+  rows[0].reference = true;
+  rows[1].replicates = {row("", 0, 1.02, 2.0, 100, 50, 0.5).values, row("", 0, 1.0, 2.0, 100, 56, 0.5).values};
+  rows[2].replicates = {std::map<std::string, double>{}};
+  nf::study::compare(rows);
+  EXPECT_NEAR(rows[1].err_max, 0.1, 1e-12);      // still the first run's
+  EXPECT_NEAR(rows[1].err_max_lo, 0.02, 1e-12);  // elongation 2 %
+  EXPECT_NEAR(rows[1].err_max_hi, 0.12, 1e-12);  // S2 12 %
+  EXPECT_TRUE(std::isnan(rows[2].err_max_lo));
+  EXPECT_TRUE(std::isnan(rows[0].err_max_lo));  // no replicates
+  const auto back = nf::study::from_json(nf::study::to_json(rows));
+  EXPECT_NEAR(back[1].err_max_hi, 0.12, 1e-12);
+}
+
 TEST(AccuracyStudy, ResultsAreReadFromTheFirstImpactOn) {
   const nlohmann::json s = nlohmann::json::parse(R"({"phases": [
     {"type": "equilibrium", "max_deflection_m": 0.2, "residual_height_m": 2.5,
@@ -151,7 +169,7 @@ TEST(AccuracyStudy, CommandWritesTheTableTheJsonAndTheChart) {
   fs::remove_all(dir);
   const std::string base = std::string(NETFALL_BIN) + " study accuracy " + NETFALL_SOURCE_DIR +
                            "/templates/scenes/barrier_small.toml --quiet --set phase.0.duration=0.3 "
-                           "--set phase.1.duration=0.04 --only 'sliding solver' --out " +
+                           "--set phase.1.duration=0.04 --only 'sliding solver' --replicates 2 --out " +
                            dir.string();
   ASSERT_EQ(sh(base + " > " + (dir.string() + ".out")), 0);
   // The reference and the two sliding tolerances.
@@ -166,6 +184,8 @@ TEST(AccuracyStudy, CommandWritesTheTableTheJsonAndTheChart) {
   EXPECT_EQ(j["settings"][0]["errors"]["max"].get<double>(), 0.0);
   for (const auto& s : j["settings"]) {
     EXPECT_EQ(s["status"], "completed") << s.dump();
+    EXPECT_EQ(s["replicates"].size(), 1u) << s.dump();  // --replicates 2: one more run each
+    EXPECT_TRUE(s["errors"]["max_band"][1].is_number()) << s.dump();
     EXPECT_TRUE(s["errors"]["elongation"].is_number()) << s.dump();
     EXPECT_GT(s["values"]["elongation_m"].get<double>(), 0.05);  // the block got into the net
   }
