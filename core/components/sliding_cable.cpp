@@ -52,11 +52,11 @@ double seg_energy(double ea, double len, double l) {
 
 namespace {
 
-// Divides every span of route longer than seg_len [m] into equal segments by free points:
-// nodes the material slides through without friction (mu 0, whatever the curtain switch),
-// so the span keeps one tension and can wrap a block. Extends mu_pt and marks the free
-// points in free_pt (both per route point). False (reported) when a span would need more
-// than 100000 segments.
+// Divides every span of route longer than seg_len [m] into equal segments by free points,
+// so the span can wrap a block and sag; its segments share its material evenly (the solve
+// treats the span as one unit, gather_units). Extends mu_pt (0 at a free point, unused)
+// and marks the free points in free_pt (both per route point). False (reported) when a
+// span would need more than 100000 segments.
 bool divide_spans(ModelBuilder& b, Table& t, const std::string& name, double seg_len, std::vector<int>& route,
                   std::vector<double>& mu_pt, std::vector<uint8_t>& free_pt) {
   std::vector<int> out{route[0]};
@@ -110,7 +110,7 @@ void build(Table& root, ModelBuilder& b) {
     std::vector<std::string> pinned;
     if (t.has("pinned")) pinned = t.req_string_list("pinned", 0);
     const double min_ratio = t.number("min_segment_ratio", 0.05, Range::open_closed(0, 1));  // [-]
-    // [m] 0: one segment per span; else a longer span is divided by free points (no friction)
+    // [m] 0: one segment per span; else a longer span is divided into segments sharing its material
     const double seg_len = t.number("segment_length", 0, Range::non_negative());
     t.finish();
     if (t.failed()) {  // reported: build nothing from a bad table
@@ -167,7 +167,6 @@ void build(Table& root, ModelBuilder& b) {
 
     std::vector<uint8_t> free_pt;
     if (seg_len > 0 && !divide_spans(b, t, name, seg_len, route, mu_pt, free_pt)) continue;
-    any_slides = any_slides || std::find(free_pt.begin(), free_pt.end(), 1) != free_pt.end();
 
     const double ea = sec.youngs * sec.area;
     if (!any_slides) {
@@ -215,6 +214,16 @@ void build(Table& root, ModelBuilder& b) {
       b.m.nodes.mass[route[k]] += half;
       b.m.nodes.mass[route[k + 1]] += half;
     }
+    // The solve's units: a span divided by free points is one (see gather_units).
+    const int f = sc.first[ci], nk = sc.count[ci];
+    int units = 0;
+    sc.unit_first.resize(f + nk, 0);
+    sc.unit_count.resize(f + nk, 0);
+    for (int k = f; k < f + nk; ++k) {
+      if (k == f || !sc.free_point[k]) sc.unit_first[f + units++] = k;
+      ++sc.unit_count[f + units - 1];
+    }
+    sc.units.push_back(units);
   }
 }
 
@@ -268,7 +277,7 @@ void describe(const Model& m, std::vector<KitRow>& rows) {
     spec += "; route " + fmt::route(pts) + "; slides at " + std::to_string(interior - static_cast<int>(pinned.size())) +
             " of its " + std::to_string(interior) + " interior points";
     if (!pinned.empty()) spec += ", pinned at " + fmt::names(pinned, 4);
-    if (free > 0) spec += "; spans divided by " + std::to_string(free) + " free points (no friction)";
+    if (free > 0) spec += "; spans divided by " + std::to_string(free) + " points sharing each span's material evenly";
     rows.push_back({"Sliding cable", sc.name[c], "1", spec});
   }
 }
@@ -290,35 +299,146 @@ void init_state(const Model& m, State& s) {
   st.tension.assign(n, 0.0);
   st.slip.assign(n, 0);
   st.slipped.assign(n, 0.0);
-  for (auto* v : {&st.len, &st.ex, &st.sigma, &st.coef, &st.lnew, &st.work, &st.t_start}) v->assign(n, 0.0);
+  for (auto* v : {&st.len, &st.ex, &st.sigma, &st.coef, &st.lnew, &st.work, &st.t_start, &st.unit_tension, &st.ulen,
+                  &st.urest, &st.urest_min, &st.umu, &st.rest_old})
+    v->assign(n, 0.0);
   st.dir.assign(n, Vec3::Zero());
+  st.udin.assign(n, Vec3::Zero());
+  st.udout.assign(n, Vec3::Zero());
+  st.uslip.assign(n, 0);
   st.flips.assign(n, 0);
   st.group.assign(n, 0);
   st.group_end.assign(n, 0);
 }
 
+namespace {
+
+// A divided cable's spans as the solve's units (slot first + u). The points dividing a span
+// are carried by its material, which is re-shared evenly along the span as material enters
+// or leaves at its ends: every segment of the span keeps the same unstretched length
+// l = S / n, so the span is one unknown S. Its elastic energy's derivative in S is then that
+// of one segment of length n R (R the rms of the segments' lengths, each taken at least l:
+// a slack segment stores nothing), so the solve treats the span as that segment, exactly
+// while the span is taut and to first order in a step where part of it goes slack. An even
+// share is what keeps the points apart: frictionless points that the material slid through
+// would be beads, pulled by their weight to the low point of a sagging span.
+void gather_units(const SlidingCables& sc, SlidingCableState& st, int c) {
+  for (int u = sc.first[c]; u < sc.first[c] + sc.units[c]; ++u) {
+    const int a = sc.unit_first[u], cnt = sc.unit_count[u];
+    double S = 0, lmin = 0;  // [m]
+    for (int j = a; j < a + cnt; ++j) S += st.rest[j], lmin = std::max(lmin, sc.rest_min[j]);
+    double L = st.len[a];  // [m]
+    if (cnt > 1) {
+      const double l = S / cnt;
+      double sq = 0;  // [m^2]
+      for (int j = a; j < a + cnt; ++j) sq += std::max(st.len[j], l) * std::max(st.len[j], l);
+      L = std::sqrt(cnt * sq);
+    }
+    st.ulen[u] = L;
+    st.urest[u] = S;
+    st.urest_min[u] = cnt * lmin;
+    st.umu[u] = sc.mu[a];
+    st.uslip[u] = st.slip[a];
+    st.udin[u] = st.dir[a];
+    st.udout[u] = st.dir[a + cnt - 1];
+  }
+}
+
+// Friction work of a cable's step. The cable's own balance over the step: the work the
+// nodes did on it, with the integrator's trapezoid 1/2 (F0 + F1) . dx (velocity Verlet's
+// kinetic energy change), minus the change of its elastic energy from (x0, l0) to (x1, l1)
+// (e1 [J] at the end). The start of the step is rebuilt: x0 = x1 - dt v (the drift used the
+// half-step velocity; exact for free nodes, to O(dt^2) for post attachments), l0 the
+// lengths before this redistribution. Booking this (rather than sigma times the jump of
+// -dE/dl at the committed tensions, whose error is O(k dx^2 (e - 1)) per step, an energy
+// gain of a few % where a cable slides fast through light net nodes) makes the ledger close
+// to the integrator's order (a step's value can come out negative: the scheme's own error,
+// booked where it arises). Segments a..b-1, l0 and t1 [N] per segment.
+double friction_work(const SlidingCables& sc, const State& s, int a, int b, double ea, const double* l0,
+                     const double* t1, double e1) {
+  const double dt = s.dt;
+  double e0 = 0, work = 0;
+  for (int k = a; k < b; ++k) {
+    const int i = sc.n0[k], j = sc.n1[k];
+    const Vec3 dv = dt * (s.v[j] - s.v[i]);
+    const Vec3 d0 = (s.x[j] - s.x[i]) - dv;
+    const double L0 = d0.norm();
+    const double t0_L0 = L0 > l0[k] ? ea * (L0 - l0[k]) / (l0[k] * L0) : 0.0;  // [N/m] tension / length
+    e0 += 0.5 * t0_L0 * L0 * (L0 - l0[k]);
+    // Forces on i (n0): t dir, on j: -t dir; the nodes do work on the cable against them.
+    const Vec3 f0 = t0_L0 * d0, f1 = t1[k] * s.slide.dir[k];
+    work += 0.5 * (f0 + f1).dot(dv);
+  }
+  return work - (e1 - e0);
+}
+
+// A divided cable's commit: each span's new material l1 [m] shared evenly among its
+// segments (where material moved), every segment's tension from its own length, the slip
+// state and the units' tensions t1 [N] (the next warm start) kept. Returns the friction work.
+double commit_units(const SlidingCables& sc, State& s, int c, bool moved, const double* sig, const int8_t* slip,
+                    const double* l1, const double* t1) {
+  SlidingCableState& st = s.slide;
+  const double ea = sc.ea[c];
+  double* l_old = st.rest_old.data();
+  double e1 = 0;  // [J]
+  for (int u = sc.first[c]; u < sc.first[c] + sc.units[c]; ++u) {
+    const int a = sc.unit_first[u], cnt = sc.unit_count[u];
+    if (sig[u] != 0) st.slipped[a] += std::abs(sig[u]);
+    st.slip[a] = slip[u];
+    st.unit_tension[u] = t1[u];
+    const double l = l1[u] / cnt;  // [m]
+    for (int k = a; k < a + cnt; ++k) {
+      l_old[k] = st.rest[k];
+      if (moved) st.rest[k] = l;
+      const double T = st.len[k] > st.rest[k] ? ea * (st.len[k] - st.rest[k]) / st.rest[k] : 0.0;
+      st.tension[k] = T;
+      e1 += 0.5 * T * (st.len[k] - st.rest[k]);
+      s.f[sc.n0[k]] += T * st.dir[k];
+      s.f[sc.n1[k]] -= T * st.dir[k];
+    }
+  }
+  const int f = sc.first[c];
+  return moved ? friction_work(sc, s, f, f + sc.count[c], ea, l_old, st.tension.data(), e1) : 0.0;
+}
+
+}  // namespace
+
 double solve(const Model& m, State& s, int c) {
   const SlidingCables& sc = m.sliding;
   SlidingCableState& st = s.slide;
-  const int f = sc.first[c], n = sc.count[c], e = f + n;
+  const int f = sc.first[c], n_seg = sc.count[c];
+  // The solve's units: the segments, or on a divided cable its spans (see gather_units).
+  const bool divided = sc.units[c] < n_seg;
+  const int n = sc.units[c], e = f + n;
   const double ea = sc.ea[c];
   const bool friction = m.has(kSlidingFriction);
-  double* len = st.len.data();
   double* sig = st.sigma.data();
   double* ex = st.ex.data();
-  int8_t* slip = st.slip.data();
 
-  // Geometry and the capstan factor e^{mu theta} at every point.
-  for (int k = f; k < e; ++k) {
+  // Geometry of every segment.
+  for (int k = f; k < f + n_seg; ++k) {
     const Vec3 d = s.x[sc.n1[k]] - s.x[sc.n0[k]];
-    len[k] = d.norm();
-    st.dir[k] = len[k] > 0 ? Vec3(d / len[k]) : Vec3(Vec3::Zero());
+    st.len[k] = d.norm();
+    st.dir[k] = st.len[k] > 0 ? Vec3(d / st.len[k]) : Vec3(Vec3::Zero());
   }
+  if (divided) gather_units(sc, st, c);
+  // Per unit, slot f + u: length [m], material [m], its minimum [m], friction at its first
+  // point [-], slip state there, tension (the warm start) [N], directions at both ends.
+  const double* len = divided ? st.ulen.data() : st.len.data();
+  double* rest = divided ? st.urest.data() : st.rest.data();
+  const double* rest_min = divided ? st.urest_min.data() : sc.rest_min.data();
+  const double* mu_at = divided ? st.umu.data() : sc.mu.data();
+  int8_t* slip = divided ? st.uslip.data() : st.slip.data();
+  const double* tens = divided ? st.unit_tension.data() : st.tension.data();
+  const Vec3* din = divided ? st.udin.data() : st.dir.data();
+  const Vec3* dout = divided ? st.udout.data() : st.dir.data();
+
+  // The capstan factor e^{mu theta} at every point.
   sig[f] = 0;  // no point before the first segment (rest_of reads it); solve_runs sets the rest
   for (int k = f + 1; k < e; ++k) {
-    const double mu = sc.mu[k];
+    const double mu = mu_at[k];
     if (mu < 0) continue;
-    const double cth = std::clamp(st.dir[k - 1].dot(st.dir[k]), -1.0, 1.0);
+    const double cth = std::clamp(dout[k - 1].dot(din[k]), -1.0, 1.0);
     ex[k] = friction && mu > 0 ? std::exp(mu * std::acos(cth)) : 1.0;
   }
   // Pinched groups. A segment at its minimum length is a node pressed against the next
@@ -333,22 +453,24 @@ double solve(const Model& m, State& s, int c) {
   int* gend = st.group_end.data();
   for (int p = f + 1; p < e; ++p) {
     int q = p;
-    while (q + 1 < e && sc.mu[q] >= 0 && sc.mu[q + 1] >= 0 && st.rest[q] <= sc.rest_min[q] * (1 + 1e-9)) ++q;
+    while (q + 1 < e && mu_at[q] >= 0 && mu_at[q + 1] >= 0 && rest[q] <= rest_min[q] * (1 + 1e-9)) ++q;
     for (int j = p; j <= q; ++j) ghead[j] = p, gend[j] = q;
     if (q == p) continue;
-    const double th = std::acos(std::clamp(st.dir[p - 1].dot(st.dir[q]), -1.0, 1.0));  // [rad]
-    for (int j = p; j <= q; ++j) ex[j] = friction && sc.mu[j] > 0 ? std::exp(sc.mu[j] * th / (q - p + 1)) : 1.0;
+    const double th = std::acos(std::clamp(dout[p - 1].dot(din[q]), -1.0, 1.0));  // [rad]
+    for (int j = p; j <= q; ++j) ex[j] = friction && mu_at[j] > 0 ? std::exp(mu_at[j] * th / (q - p + 1)) : 1.0;
     p = q;
   }
-  if (n < 2) {  // no interior point: a single bar
-    const double l = st.rest[f];
-    const double T = len[f] > l ? ea * (len[f] - l) / l : 0.0;
-    st.tension[f] = T;
-    s.f[sc.n0[f]] += T * st.dir[f];
-    s.f[sc.n1[f]] -= T * st.dir[f];
+  if (n < 2) {  // no interior point: a single bar, or a chain of them
+    for (int k = f; k < f + n_seg; ++k) {
+      const double l = st.rest[k];
+      const double T = st.len[k] > l ? ea * (st.len[k] - l) / l : 0.0;
+      st.tension[k] = T;
+      s.f[sc.n0[k]] += T * st.dir[k];
+      s.f[sc.n1[k]] -= T * st.dir[k];
+    }
     return 0;
   }
-  auto rest_of = [&](int k) { return st.rest[k] + sig[k] - (k + 1 < e ? sig[k + 1] : 0.0); };
+  auto rest_of = [&](int k) { return rest[k] + sig[k] - (k + 1 < e ? sig[k + 1] : 0.0); };
   auto tension = [&](int k, double l) { return len[k] > l ? ea * (len[k] - l) / l : 0.0; };
   auto free_pt = [&](int k) { return slip[k] == 1 || slip[k] == -1; };
 
@@ -356,7 +478,7 @@ double solve(const Model& m, State& s, int c) {
   double* t_start = st.t_start.data();
   double tmax = 0;
   for (int k = f; k < e; ++k) {
-    t_start[k] = tension(k, st.rest[k]);
+    t_start[k] = tension(k, rest[k]);
     tmax = std::max(tmax, t_start[k]);
   }
   // [N] relative to the peak tension, floored at the round-off of EA (L - l) / l.
@@ -378,8 +500,8 @@ double solve(const Model& m, State& s, int c) {
     for (int j = a; j <= b; ++j) {
       if (j > a) c = slip[j] == 1 ? c * ex[j] : c / ex[j];
       coef[j] = c;
-      S += st.rest[j];
-      g0 += std::max(sc.rest_min[j], len[j]);
+      S += rest[j];
+      g0 += std::max(rest_min[j], len[j]);
     }
     g0 -= S;
     int its = 0;
@@ -387,22 +509,22 @@ double solve(const Model& m, State& s, int c) {
       // Slack at zero tension: every segment at least its length; the excess stays where it
       // was (the least material moved).
       double room = 0;
-      for (int j = a; j <= b; ++j) room += std::max(0.0, st.rest[j] - std::max(sc.rest_min[j], len[j]));
+      for (int j = a; j <= b; ++j) room += std::max(0.0, rest[j] - std::max(rest_min[j], len[j]));
       const double share = room > 0 ? -g0 / room : 0.0;
       for (int j = a; j <= b; ++j) {
-        const double mj = std::max(sc.rest_min[j], len[j]);
-        lnew[j] = mj + share * std::max(0.0, st.rest[j] - mj);
+        const double mj = std::max(rest_min[j], len[j]);
+        lnew[j] = mj + share * std::max(0.0, rest[j] - mj);
       }
     } else {
-      double T = std::max(0.0, st.tension[a]);  // warm start: last step's tension [N]
+      double T = std::max(0.0, tens[a]);  // warm start: last step's tension [N]
       const double g_floor = 4.0 * (b - a + 3) * std::numeric_limits<double>::epsilon() * S;  // [m]
       for (; its < kNewtonMax; ++its) {
         double g = -S, dg = 0;
         for (int j = a; j <= b; ++j) {
           const double inv_q = 1 / (ea + coef[j] * T);  // the iteration's one division
           const double l = ea * len[j] * inv_q;
-          const bool above = l > sc.rest_min[j];
-          lnew[j] = above ? l : sc.rest_min[j];
+          const bool above = l > rest_min[j];
+          lnew[j] = above ? l : rest_min[j];
           g += lnew[j];
           dg -= above ? l * coef[j] * inv_q : 0.0;  // dl_j/dT
         }
@@ -422,7 +544,7 @@ double solve(const Model& m, State& s, int c) {
     }
     double cum = 0;  // material moved through point j+1 [m]
     for (int j = a; j < b; ++j) {
-      cum += st.rest[j] - lnew[j];
+      cum += rest[j] - lnew[j];
       sig[j + 1] = cum;
     }
     return its;
@@ -446,7 +568,7 @@ double solve(const Model& m, State& s, int c) {
   // the points whose flow disagrees with their slip direction stick, then let the sticking
   // points that violate the law slip, until nothing changes.
   for (int k = f + 1; k < e; ++k) {
-    if (sc.mu[k] < 0) slip[k] = 0;
+    if (mu_at[k] < 0) slip[k] = 0;
     st.flips[k] = 0;
   }
   auto group_factor = [&](int k) {  // the capstan factor across group k (its head)
@@ -484,7 +606,7 @@ double solve(const Model& m, State& s, int c) {
     for (int k = f; k < e; ++k) st.work[k] = tension(k, rest_of(k));
     const double* T = st.work.data();
     for (int k = f + 1; k < e; k = gend[k] + 1) {  // k heads its group
-      if (sc.mu[k] < 0 || slip[k] != 0 || st.flips[k] >= kMaxFlips) continue;
+      if (mu_at[k] < 0 || slip[k] != 0 || st.flips[k] >= kMaxFlips) continue;
       const int q = gend[k];
       const double E = group_factor(k);
       const int8_t dir = T[q] > E * T[k - 1] + tol ? 1 : (T[k - 1] > E * T[q] + tol ? -1 : 0);
@@ -501,8 +623,8 @@ double solve(const Model& m, State& s, int c) {
   // A group whose draining side is at its minimum length holds by construction.
   auto held_at_min = [&](int k, double tl, double th) {
     const int q = gend[k];
-    return (th > tl && rest_of(k - 1) <= sc.rest_min[k - 1] * (1 + 1e-9)) ||
-           (tl > th && rest_of(q) <= sc.rest_min[q] * (1 + 1e-9));
+    return (th > tl && rest_of(k - 1) <= rest_min[k - 1] * (1 + 1e-9)) ||
+           (tl > th && rest_of(q) <= rest_min[q] * (1 + 1e-9));
   };
   // How far group k (its head) is off the law, from the tensions of the segments outside.
   auto law_gap = [&](int k, const auto& tens) {
@@ -519,7 +641,7 @@ double solve(const Model& m, State& s, int c) {
   // active set left off the law pay for them.
   auto off_law = [&] {  // some free point (group) violates the law by more than tol
     for (int k = f + 1; k < e; k = gend[k] + 1) {
-      if (sc.mu[k] < 0) continue;
+      if (mu_at[k] < 0) continue;
       if (law_gap(k, [&](int j) { return tension(j, rest_of(j)); }) > tol) return true;
     }
     return false;
@@ -530,15 +652,15 @@ double solve(const Model& m, State& s, int c) {
     for (int dir = 0; dir < 2; ++dir)  // forward, then backward (symmetric sweeps)
       for (int j = f + 1; j < e; ++j) {
         const int k = dir == 0 ? j : f + e - j;
-        if (sc.mu[k] < 0 || ghead[k] != gend[k]) continue;  // groups move in the active set only
+        if (mu_at[k] < 0 || ghead[k] != gend[k]) continue;  // groups move in the active set only
         const double l0 = rest_of(k - 1), l1 = rest_of(k);  // material d moves from k-1 to k
         const double tl = tension(k - 1, l0), th = tension(k, l1);
         const double g_sign = th > ex[k] * tl + tol ? 1.0 : (tl > ex[k] * th + tol ? -1.0 : 0.0);
         if (g_sign == 0) continue;
         // g(d) = T_k(l1 + d) - e T_{k-1}(l0 - d) (high side k) or T_{k-1}(l0 - d) -
         // e T_k(l1 + d) (high side k-1); root by safeguarded Newton on the bracket.
-        double lo = g_sign > 0 ? 0.0 : -(l1 - sc.rest_min[k]);
-        double hi = g_sign > 0 ? l0 - sc.rest_min[k - 1] : 0.0;
+        double lo = g_sign > 0 ? 0.0 : -(l1 - rest_min[k]);
+        double hi = g_sign > 0 ? l0 - rest_min[k - 1] : 0.0;
         if (hi < lo) continue;
         auto g = [&](double d, double& dg) {
           const double a = l0 - d, b = l1 + d;
@@ -595,10 +717,10 @@ double solve(const Model& m, State& s, int c) {
   // step started with) until every segment keeps at least its minimum.
   if (moved) {
     double total = 0;  // [m]
-    for (int k = f; k < e; ++k) total += st.rest[k];
+    for (int k = f; k < e; ++k) total += rest[k];
     const double len_tol = 1e3 * std::numeric_limits<double>::epsilon() * total;  // [m]
     for (int k = f; k < e; ++k) {
-      const double short_by = sc.rest_min[k] - rest_of(k);
+      const double short_by = rest_min[k] - rest_of(k);
       if (short_by <= 0 || short_by > len_tol) continue;
       if (k + 1 < e && sig[k + 1] > 0)
         sig[k + 1] -= std::min(short_by, sig[k + 1]);  // drained forwards
@@ -607,8 +729,8 @@ double solve(const Model& m, State& s, int c) {
     }
     double a = 1;
     for (int k = f; k < e; ++k) {
-      const double dl = rest_of(k) - st.rest[k];
-      if (dl < 0 && st.rest[k] + a * dl < sc.rest_min[k]) a = std::max(0.0, (st.rest[k] - sc.rest_min[k]) / -dl);
+      const double dl = rest_of(k) - rest[k];
+      if (dl < 0 && rest[k] + a * dl < rest_min[k]) a = std::max(0.0, (rest[k] - rest_min[k]) / -dl);
     }
     if (a < 1)
       for (int k = f + 1; k < e; ++k) sig[k] *= a;
@@ -637,7 +759,7 @@ double solve(const Model& m, State& s, int c) {
   // releases energy.
   if (moved) {
     double e_old = 0;
-    for (int k = f; k < e; ++k) e_old += 0.5 * t_start[k] * (len[k] - st.rest[k]);
+    for (int k = f; k < e; ++k) e_old += 0.5 * t_start[k] * (len[k] - rest[k]);
     for (int bt = 0; bt < 8 && e_new > e_old; ++bt) {
       for (int k = f + 1; k < e; ++k) sig[k] *= 0.5;
       e_new = commit_values();
@@ -648,38 +770,13 @@ double solve(const Model& m, State& s, int c) {
     }
   }
 
-  // Friction work of the step. The cable's own balance over the step: the work the nodes
-  // did on it, with the integrator's trapezoid 1/2 (F0 + F1) . dx (velocity Verlet's
-  // kinetic energy change), minus the change of its elastic energy from (x0, l0) to
-  // (x1, l1). The start of the step is rebuilt: x0 = x1 - dt v (the drift used the
-  // half-step velocity; exact for free nodes, to O(dt^2) for post attachments), l0 the
-  // lengths before this redistribution. Booking this (rather than sigma times the jump of
-  // -dE/dl at the committed tensions, whose error is O(k dx^2 (e - 1)) per step, an
-  // energy gain of a few % where a cable slides fast through light net nodes) makes the
-  // ledger close to the integrator's order (a step's value can come out negative: the
-  // scheme's own error, booked where it arises). Only a step where material moved books
-  // anything: a sticking cable is elastic bars.
+  // Only a step where material moved books friction work: a sticking cable is elastic bars.
   moved = moved && any_moved();  // the safeguards may have brought it back to sticking
-  double released = 0;
   if (moved) {
-    const double dt = s.dt;
-    double e0 = 0, work = 0;
-    for (int k = f; k < e; ++k) {
-      const int a = sc.n0[k], b = sc.n1[k];
-      const Vec3 dv = dt * (s.v[b] - s.v[a]);
-      const Vec3 d0 = (s.x[b] - s.x[a]) - dv;
-      const double l0 = st.rest[k], L0 = d0.norm();
-      const double t0_L0 = L0 > l0 ? ea * (L0 - l0) / (l0 * L0) : 0.0;  // [N/m] tension / length
-      e0 += 0.5 * t0_L0 * L0 * (L0 - l0);
-      // Forces on a (n0): t dir, on b: -t dir; the nodes do work on the cable against them.
-      const Vec3 f0 = t0_L0 * d0, f1 = t1[k] * st.dir[k];
-      work += 0.5 * (f0 + f1).dot(dv);
-    }
-    released = work - (e_new - e0);
     // Honesty check of the solve: how far the committed state is from the capstan law.
     double v = 0, vb = 0;
     for (int k = f + 1; k < e; k = gend[k] + 1) {
-      if (sc.mu[k] < 0) continue;
+      if (mu_at[k] < 0) continue;
       const double tl = t1[k - 1], th = t1[gend[k]], E = group_factor(k);
       const double vk = std::max(th - E * tl, tl - E * th);
       if (held_at_min(k, tl, th))
@@ -693,6 +790,8 @@ double solve(const Model& m, State& s, int c) {
     if (tmax > 0 && vb / tmax > 1e-3) ++st.held_at_bound;
     st.worst_violation = std::max(st.worst_violation, rel);
   }
+  if (divided) return commit_units(sc, s, c, moved, sig, slip, l1, t1);
+  const double released = moved ? friction_work(sc, s, f, e, ea, st.rest.data(), t1, e_new) : 0.0;
   // Commit: new unstretched lengths and forces.
   for (int k = f + 1; k < e; ++k)
     if (sig[k] != 0) st.slipped[k] += std::abs(sig[k]);

@@ -24,28 +24,33 @@ struct SlidingCables {
   std::vector<double> rest0;             // (n_seg) [m] initial unstretched length
   std::vector<double> rest_min;          // (n_seg) [m] the shortest a segment may become
   std::vector<double> mu;                // (n_seg) [-] friction at point k; < 0: pinned there
-  std::vector<uint8_t> free_point;       // (n_seg) cold: point k divides a span (segment_length)
+  std::vector<uint8_t> free_point;       // (n_seg) point k divides a span (segment_length)
   std::vector<int> cable;                // (n_seg) owning cable
-  double tolerance = 1e-10;              // [-] capstan residual accepted, relative to peak tension
-  int step_limited = 0;                  // segments whose rest_min the time step raised
+  // The solve's units: the segments, except that a span divided by free points is one (its
+  // segments share its material evenly). Slot first[c] + u, u < units[c]:
+  std::vector<int> units;                   // (n_cable) units of the cable (count when undivided)
+  std::vector<int> unit_first, unit_count;  // (n_seg) the slot's first segment, its segments
+  double tolerance = 1e-10;                 // [-] capstan residual accepted, relative to peak tension
+  int step_limited = 0;                     // segments whose rest_min the time step raised
   int size() const { return static_cast<int>(name.size()); }
   int segments() const { return static_cast<int>(n0.size()); }
 };
 
 struct SlidingCableState {
-  std::vector<double> rest;       // (n_seg) [m] current unstretched length
-  std::vector<double> tension;    // (n_seg) [N]
-  std::vector<int8_t> slip;       // (n_seg) at point k: 0 stick, +1 into k, -1 into k-1
-  std::vector<double> slipped;    // (n_seg) [m] cumulated |material moved| through point k
-  int64_t newton_iterations = 0;  // scalar Newton iterations of the runs, summed (solver cost)
-  int64_t newton_capped = 0;      // run solves that used every iteration allowed (kNewtonMax)
-  int64_t polish_updates = 0;     // point updates of the Gauss-Seidel polish (solver cost)
-  int64_t solves = 0;             // cable solves in which material moved
-  int64_t unconverged = 0;        // of those, ending with the capstan law violated by more
-                                  //   than 1e-3 of the cable's peak tension (caps, safeguards)
-  double worst_violation = 0;     // [-] the largest such violation / peak tension
-  int64_t held_at_bound = 0;      // solves with a point off the law because the segment it
-                                  //   drains is at its minimum length (held by construction)
+  std::vector<double> rest;          // (n_seg) [m] current unstretched length
+  std::vector<double> tension;       // (n_seg) [N]
+  std::vector<int8_t> slip;          // (n_seg) at point k: 0 stick, +1 into k, -1 into k-1
+  std::vector<double> slipped;       // (n_seg) [m] cumulated |material moved| through point k
+  int64_t newton_iterations = 0;     // scalar Newton iterations of the runs, summed (solver cost)
+  int64_t newton_capped = 0;         // run solves that used every iteration allowed (kNewtonMax)
+  int64_t polish_updates = 0;        // point updates of the Gauss-Seidel polish (solver cost)
+  int64_t solves = 0;                // cable solves in which material moved
+  int64_t unconverged = 0;           // of those, ending with the capstan law violated by more
+                                     //   than 1e-3 of the cable's peak tension (caps, safeguards)
+  double worst_violation = 0;        // [-] the largest such violation / peak tension
+  int64_t held_at_bound = 0;         // solves with a point off the law because the segment it
+                                     //   drains is at its minimum length (held by construction)
+  std::vector<double> unit_tension;  // (n_seg) [N] a divided cable's unit tensions (warm start)
   // Scratch, sized once (no allocation in a step).
   std::vector<double> len, ex, sigma, coef, lnew, work, t_start;  // (n_seg)
   std::vector<Vec3> dir;                                          // (n_seg)
@@ -53,6 +58,12 @@ struct SlidingCableState {
   std::vector<int> group, group_end;  // (n_seg) first and last point of point k's pinched
                                       //   group (both k when no segment beside it is at its
                                       //   minimum length)
+  // A divided cable's units (gather_units): length [m], material [m], its minimum [m],
+  // friction at the first point [-], slip state there, directions at the ends; and the
+  // segments' lengths before the commit [m].
+  std::vector<double> ulen, urest, urest_min, umu, rest_old;  // (n_seg)
+  std::vector<int8_t> uslip;                                  // (n_seg)
+  std::vector<Vec3> udin, udout;                              // (n_seg)
 };
 
 }  // namespace nf

@@ -454,59 +454,163 @@ TEST(SlidingCable, PostFrictionAppliesAtPostPointsOnly) {
   EXPECT_DOUBLE_EQ(cenf.sliding.mu[2], 0.0);
 }
 
-// A 4 m frictionless-anchored span divided by segment_length = 0.5 m into 8 segments (7 free
-// points, named after the cable), pushed 0.3 m at its middle by a driven sphere of 0.5 m:
-// it wraps the sphere (the free points near the middle lie on its surface, several of them
-// touching), keeps one tension along the span (no friction at a free point) and its
-// material. Undivided, the same span touches the sphere at one point, tangent to it.
-TEST(SlidingCable, SegmentLengthDividesASpanThatThenWrapsTheBlock) {
-  auto scene = [](const char* seg) {
-    return std::string(R"(
+// A rope A -> M -> B through a frictionless fixed point M, both spans divided by
+// segment_length, the 4 m span M -> B pushed 0.3 m at its middle by a driven sphere of
+// 1.5 m radius. The span wraps the sphere (several of its points on its surface), the
+// segments of each span share its material evenly, material slides in through M, and the
+// cable's material is conserved. The wrap converges with the division to the tension of a
+// string wrapped round the sphere (tangent lines and an arc): within 1.5 % at 0.25 m, 0.5 %
+// at 0.125 m.
+struct Wrapped {
+  double tension = 0;          // [N] of the span's middle segment at the end
+  double t_am = 0;             // [N] of the undivided span A -> M
+  double slid = 0;             // [m] material that came in through M
+  int touching = 0;            // points of the span on the sphere
+  double spread = 0;           // [-] largest relative difference of the span's rest lengths
+  double rest = 0, rest0 = 0;  // [m] the cable's material, at the end and built
+  double analytic = 0;         // [N] the wrapped string's tension
+};
+Wrapped wrap(double seg) {
+  const std::string scene = std::string(R"(
 [solver]
 dt = 1e-5
 gravity = [0.0, 0.0, 0.0]
 )") + nf::test::anchored_point("A", "[-2.0, 0.0, 0.0]") +
-           nf::test::anchored_point("B", "[2.0, 0.0, 0.0]") + R"(
+                            nf::test::anchored_point("M", "[0.0, 0.0, 0.0]") +
+                            nf::test::anchored_point("B", "[4.0, 0.0, 0.0]") + R"(
 [[sliding_cable]]
 name = "rope"
-points = ["A", "B"]
+points = ["A", "M", "B"]
 diameter = 0.012
-)" + seg + nf::test::sphere_boulder("ball", 0.5, 100.0, "[0.0, 0.0, 5.0]") +
-           R"(
+friction = 0.0
+segment_length = )" + std::to_string(seg) +
+                            "\n" + nf::test::sphere_boulder("ball", 1.5, 100.0, "[2.0, 0.0, 5.0]") + R"(
 [contact]
 friction = 0.0
 damping_ratio = 0.3
 )" +
-           nf::test::impact_phase("push", "ball", "[0.0, 0.0, 0.0]", "[0.0, 0.0, -1.0]", 0.1, 3.0,
-                                  "gap = 0.001\ndriven = true\n");
-  };
-  const nf::Model m = build(scene("segment_length = 0.5\n"));
-  ASSERT_EQ(m.sliding.segments(), 8);
-  EXPECT_EQ(m.nodes.name[m.sliding.n1[0]], "rope[1]");
+                            nf::test::impact_phase("push", "ball", "[2.0, 0.0, 0.0]", "[0.0, 0.0, -1.0]", 0.1, 3.0,
+                                                   "gap = 0.001\ndriven = true\n");
+  const nf::Model m = build(scene);
+  const int n = m.sliding.segments(), iM = m.sliding.unit_first[1];  // M: segment iM's first point
+  EXPECT_EQ(n, static_cast<int>(std::lround(6.0 / seg)));
+  EXPECT_EQ(m.nodes.name[m.sliding.n0[iM]], "M");
+  EXPECT_EQ(m.nodes.name[m.sliding.n1[0]], "rope[1]");  // the first dividing point
+  const nf::RunResult r = nf::run(m, nf::RunOptions{});
+  EXPECT_TRUE(r.completed) << r.message;
+  const nf::State& s = r.state;
+  const nf::Vec3 c = s.bx[0];
+  Wrapped w;
+  for (int k = iM; k + 1 < n; ++k) {
+    const double gap = (s.x[m.sliding.n1[k]] - c).norm() - 1.5;  // [m] from the sphere's surface
+    if (gap < seg * seg / (8 * 1.5) + 1e-3) ++w.touching;        // a chord's sagitta: the segments lie on it
+    EXPECT_GT(gap, -0.01) << m.nodes.name[m.sliding.n1[k]];      // none deep inside
+  }
+  double lo = 1e300, hi = 0;
+  for (int k = iM; k < n; ++k) lo = std::min(lo, s.slide.rest[k]), hi = std::max(hi, s.slide.rest[k]);
+  w.spread = (hi - lo) / lo;
+  for (int k = 0; k < n; ++k) w.rest += s.slide.rest[k];
+  for (double l : m.sliding.rest0) w.rest0 += l;
+  w.tension = s.slide.tension[(iM + n) / 2];
+  w.t_am = s.slide.tension[iM - 1];
+  w.slid = s.slide.slipped[iM];
+  // The string M -> B round the sphere (centre c in the plane y = 0): two tangents of
+  // length sqrt(d^2 - R^2) and the arc between the tangent points, 2 R beta.
+  const double R = 1.5, dx = 2.0, dz = c.z(), d = std::hypot(dx, dz);
+  const double beta = std::acos(dz / d) - std::acos(R / d);              // [rad] from the lowest point
+  const double len = 2.0 + 2 * std::sqrt(d * d - R * R) + 2 * R * beta;  // [m] A -> M -> B
+  const double ea = m.sliding.ea[0];
+  w.analytic = ea * (len - w.rest0) / w.rest0;
+  return w;
+}
+
+TEST(SlidingCable, SegmentLengthDividesASpanThatThenWrapsTheBlock) {
+  const Wrapped a = wrap(0.25), b = wrap(0.125);
+  for (const Wrapped* w : {&a, &b}) {
+    EXPECT_GE(w->touching, 3);
+    EXPECT_LT(w->spread, 1e-12);  // one rest length along the span M -> B
+    EXPECT_NEAR(w->rest, w->rest0, 1e-12 * w->rest0);
+    EXPECT_GT(w->slid, 1e-3);                             // material came in through M
+    EXPECT_NEAR(w->t_am, w->tension, 0.02 * w->tension);  // frictionless at M
+  }
+  EXPECT_NEAR(a.tension, a.analytic, 0.015 * a.analytic);  // the wrapped string
+  EXPECT_NEAR(b.tension, b.analytic, 0.005 * b.analytic);
+  EXPECT_LT(std::abs(b.tension - b.analytic), std::abs(a.tension - a.analytic));
+  std::printf("wrapped tension: %.1f N (0.25 m), %.1f N (0.125 m), string %.1f N; slid %.4f m\n", a.tension, b.tension,
+              b.analytic, b.slid);
+}
+
+// A cable whose only interior points divide its span is a chain of bars (nothing slides).
+TEST(SlidingCable, SegmentLengthAloneBuildsBars) {
+  const nf::Model m = build(nf::test::anchored_point("A", "[0.0, 0.0, 0.0]") +
+                            nf::test::anchored_point("B", "[4.0, 0.0, 0.0]") + "[solver]\ndt = 1e-5\n" +
+                            "[[sliding_cable]]\nname = \"rope\"\npoints = [\"A\", \"B\"]\ndiameter = 0.012\n"
+                            "segment_length = 0.5\n[[phase]]\nname = \"run\"\nduration = 0.01\n");
+  EXPECT_EQ(m.sliding.segments(), 0);
+  ASSERT_EQ(m.bars.size(), 8);
+}
+
+// A 10 m span hanging from a frictionless fixed point M, fed by a vertical 5 m leg to the
+// anchor B below M, divided by 0.5 m. At rest it is a catenary: its 19 points evenly
+// spaced (not beads slid down to its low point) and at the catenary of its own horizontal
+// tension H, z(x) = (H / w) (cosh(w (x - L/2) / H) - cosh(w L / (2 H))), within 1 % of the
+// sag.
+TEST(SlidingCable, DividedSpanHangsAsACatenaryWithEvenPoints) {
+  const std::string scene = nf::test::anchored_point("A", "[0.0, 0.0, 0.0]") +
+                            nf::test::anchored_point("M", "[10.0, 0.0, 0.0]") +
+                            nf::test::anchored_point("B", "[10.0, 0.0, -5.0]") + R"(
+[solver]
+dt = 2e-5
+[[sliding_cable]]
+name = "rope"
+points = ["A", "M", "B"]
+diameter = 0.016
+youngs_modulus = 100e9
+linear_density = 1.6
+pretension = 2000.0
+friction = 0.0
+segment_length = 0.5
+[[phase]]
+name = "settle"
+type = "equilibrium"
+duration = 6.0
+damping = 30.0
+residual_tol = 1e-4
+)";
+  const nf::Model m = build(scene);
+  ASSERT_EQ(m.sliding.segments(), 30);
   const nf::RunResult r = nf::run(m, nf::RunOptions{});
   ASSERT_TRUE(r.completed) << r.message;
   const nf::State& s = r.state;
-  const nf::Vec3 c = s.bx[0];
-  int touching = 0;
-  for (int k = 0; k < 7; ++k) {
-    const int n = m.sliding.n1[k];
-    const double gap = (s.x[n] - c).norm() - 0.5;  // [m] from the sphere's surface
-    if (gap < 1e-3) ++touching;
-    EXPECT_GT(gap, -0.01) << m.nodes.name[n];  // none deep inside
+  const nf::Vec3 d0 = s.x[m.sliding.n1[0]] - s.x[m.sliding.n0[0]];
+  const double H = s.slide.tension[0] * d0.x() / d0.norm();  // [N] horizontal tension
+  const double w = 1.6 * kG, L = 10.0;                       // [N/m], [m]
+  const double sag = H / w * (std::cosh(w * L / (2 * H)) - 1);
+  double lo = 1e300, hi = 0, err = 0;
+  for (int k = 0; k < 20; ++k) {
+    const double len = (s.x[m.sliding.n1[k]] - s.x[m.sliding.n0[k]]).norm();
+    lo = std::min(lo, len), hi = std::max(hi, len);
+    if (k == 0) continue;
+    const nf::Vec3 p = s.x[m.sliding.n0[k]];
+    const double z = H / w * (std::cosh(w * (p.x() - L / 2) / H) - std::cosh(w * L / (2 * H)));
+    err = std::max(err, std::abs(p.z() - z));
   }
-  EXPECT_GE(touching, 3);
-  double rest = 0;
-  for (int k = 0; k < 8; ++k) {
-    EXPECT_NEAR(s.slide.tension[k], s.slide.tension[0], 1e-6 * s.slide.tension[0]) << "segment " << k;
-    rest += s.slide.rest[k];
-  }
-  EXPECT_GT(s.slide.tension[0], 0);
-  double rest0 = 0;
-  for (double l : m.sliding.rest0) rest0 += l;
-  EXPECT_NEAR(rest, rest0, 1e-12 * rest0);
-  // Undivided: a plain bar (nothing slides), straight, touching at its middle only.
-  const nf::Model one = build(scene(""));
-  EXPECT_EQ(one.sliding.segments(), 0);
+  EXPECT_LT(hi / lo, 1.01);  // evenly spaced
+  EXPECT_LT(err, 0.01 * sag) << "sag " << sag << " m, H " << H << " N";
+  // At M the law holds between the two spans' rms tensions EA (R / l - 1), R the rms of
+  // their segments' lengths (the derivative of each span's energy in its material): the
+  // tensions just beside M differ by the spans' own weight along them, about half the leg's.
+  auto rms_tension = [&](int a, int b) {
+    double sq = 0;
+    for (int k = a; k < b; ++k) sq += std::pow((s.x[m.sliding.n1[k]] - s.x[m.sliding.n0[k]]).norm(), 2);
+    return m.sliding.ea[0] * (std::sqrt(sq / (b - a)) / s.slide.rest[a] - 1);
+  };
+  const double r_span = rms_tension(0, 20), r_leg = rms_tension(20, 30);
+  EXPECT_NEAR(r_leg, r_span, 1e-3 * r_span);
+  const double t_span = s.slide.tension[19], t_leg = s.slide.tension[20];
+  EXPECT_NEAR(t_leg - t_span, 0.5 * w * 5.0, 0.25 * 0.5 * w * 5.0);
+  std::printf("catenary: H %.1f N, sag %.4f m, largest error %.2e m, spacing %.4f, T beside M: span %.1f, leg %.1f N\n",
+              H, sag, err, hi / lo, t_span, t_leg);
 }
 
 }  // namespace
