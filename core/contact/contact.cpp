@@ -255,7 +255,8 @@ inline void apply(State& s, int i0, int i1, double t, const Vec3& F, const Vec3&
 
 // The effective mass [kg] of a contact at parameter t between nodes i0 and i1 and body bi.
 inline double effective_mass(const Model& m, const State& s, int bi, int i0, int i1, double t) {
-  const double mseg = (1 - t) * m.nodes.mass[i0] + t * m.nodes.mass[i1];
+  const double* inertia = node_inertia(m, s);  // [kg]
+  const double mseg = (1 - t) * inertia[i0] + t * inertia[i1];
   const double M = inertial_mass(m, s, bi);
   return mseg * M / (mseg + M);
 }
@@ -475,7 +476,7 @@ void ground_stage(const Model& m, State& s) {
       }
       continue;
     }
-    s.f[i] += point_penalty(g.law, friction, -h, g.normal, s.v[i], m.nodes.mass[i], u[i], dt, s, elastic);
+    s.f[i] += point_penalty(g.law, friction, -h, g.normal, s.v[i], node_inertia(m, s)[i], u[i], dt, s, elastic);
   }
   // Bodies: the sphere's lowest point, or every vertex of a polyhedron.
   int slot = m.nodes.size();

@@ -64,6 +64,9 @@ struct State {
   std::vector<Vec3> v;           // [m/s]
   std::vector<Vec3> f;           // [N] total force of the current step
   std::vector<double> inv_mass;  // [1/kg], 0 while an anchor holds the node
+  // [kg] Each node's inertia in a relaxation, where the free nodes move on fictitious
+  // inertia (their weight stays m g); empty otherwise: the nodes' masses.
+  std::vector<double> node_inertia;
 
   // Bodies (n_body)
   std::vector<Vec3> bx, bv;     // [m], [m/s] centre of mass
@@ -125,6 +128,10 @@ struct State {
 // Allocates and fills a State with the Model's initial conditions.
 State make_state(const Model& m);
 
+// [kg] Node i's inertia as it moves now (State::node_inertia: its mass but in a relaxation).
+inline const double* node_inertia(const Model& m, const State& s) {
+  return s.node_inertia.empty() ? m.nodes.mass.data() : s.node_inertia.data();
+}
 // Body b's inertia as it moves now (State::inertia_scale: its own but in a relaxation).
 inline double inertial_mass(const Model& m, const State& s, int b) { return s.inertia_scale[b] * m.bodies.mass[b]; }
 // [rad/s] Its angular velocity from its angular momentum and orientation.

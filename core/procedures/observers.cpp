@@ -223,9 +223,10 @@ void DeflectionTracker::last(const State& s, const std::vector<Vec3>& x_pretest,
 Residual out_of_balance(const Model& m, const State& s, double wscale) {
   double fmax = 0;
   int at_node = -1, at_post = -1, at_body = -1;  // where it is largest
+  const double* inertia = node_inertia(m, s);    // [kg] as the damping stage
   for (int n = 0; n < m.nodes.size(); ++n)
     if (s.inv_mass[n] > 0) {
-      const double r = (s.f[n] + s.damping * m.nodes.mass[n] * s.v[n]).norm();
+      const double r = (s.f[n] + s.damping * inertia[n] * s.v[n]).norm();
       if (r > fmax) fmax = r, at_node = n;
     }
   // A post still turning is no equilibrium either (its nodes are not free nodes).

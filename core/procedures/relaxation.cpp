@@ -22,7 +22,14 @@ constexpr double kBoulderInertiaMargin = 10;
 Relaxation::Relaxation(const Model& m, State& s, const Phase& p)
     : m_(m), s_(s), p_(p), post_scale_(m.posts.size(), 1.0) {
   active_ = p.type == PhaseType::kEquilibrium && p.kinetic_damping && p.step_ratio > 0;
-  if (!active_ || m.posts.size() == 0) return;
+  if (!active_) return;
+  if (m.posts.size() > 0) posts_on_fictitious_inertia();
+  nodes_on_fictitious_inertia();
+}
+
+void Relaxation::posts_on_fictitious_inertia() {
+  const Model& m = m_;
+  State& s = s_;
   // Each post's rotation at half the nodes' bound, never above its own inertia. On their
   // own a heavy post on soft cables turns for seconds after the net has settled (barrier
   // B's holds: the residual largest at the posts for 2 s). Barrier A at the nodes' bound:
@@ -42,6 +49,31 @@ Relaxation::Relaxation(const Model& m, State& s, const Phase& p)
     post_scale_[q] = g;
   }
   s.energy.damping += ke0 - post::kinetic(m, s);
+}
+
+// Each free node at half the nodes' bound too, never above its own mass: dynamic
+// relaxation's nodal masses (Underwood). A node the step leaves headroom (a cable point:
+// soft segments, little mass beside the net's stiff rings) gets lighter, and the slow
+// modes of such parts speed up to the net's pace: on their own masses barrier B's slack
+// cable spans creep for seconds under a kinetic damping the net's fast modes keep
+// triggering (both removals at their 3 s limit). The step is estimated again with these
+// inertias (step()); the velocities are kept, the kinetic energy that goes is booked.
+void Relaxation::nodes_on_fictitious_inertia() {
+  const Model& m = m_;
+  State& s = s_;
+  const std::vector<double> w2 = node_omega2(m, nullptr, nullptr, &s);
+  double w2n = 0;  // [1/s^2] the free nodes' largest bound
+  for (int n = 0; n < m.nodes.size(); ++n)
+    if (s.inv_mass[n] > 0) w2n = std::max(w2n, w2[n]);
+  if (!(w2n > 0)) return;
+  s.node_inertia = m.nodes.mass;
+  for (int n = 0; n < m.nodes.size(); ++n) {
+    const double g = 2 * w2[n] / w2n;
+    if (!(s.inv_mass[n] > 0 && g > 0 && g < 1)) continue;
+    s.energy.damping += 0.5 * (1 - g) * m.nodes.mass[n] * s.v[n].squaredNorm();
+    s.node_inertia[n] = g * m.nodes.mass[n];
+    s.inv_mass[n] = 1 / s.node_inertia[n];
+  }
 }
 
 double Relaxation::step() const {
@@ -74,8 +106,9 @@ void Relaxation::quench_kinetic_peaks() {
   const Model& m = m_;
   State& s = s_;
   double ke = 0;
+  const double* inertia = node_inertia(m, s);  // [kg]
   for (int n = 0; n < m.nodes.size(); ++n)
-    if (s.inv_mass[n] > 0) ke += m.nodes.mass[n] * s.v[n].squaredNorm();
+    if (s.inv_mass[n] > 0) ke += inertia[n] * s.v[n].squaredNorm();
   ke *= 0.5;
   if (m.posts.size() > 0) ke += post::kinetic(m, s);
   if (ke < ke_prev_) {
@@ -131,6 +164,17 @@ void Relaxation::frame() {
 
 nlohmann::json Relaxation::end() {
   if (!active_) return nullptr;
+  // The lighter nodes stop (back on their masses their velocity would carry more energy).
+  int lighter = 0;
+  double least = 1;  // [-] the smallest share of its mass a node moved on
+  for (int n = 0; n < static_cast<int>(s_.node_inertia.size()); ++n) {
+    if (s_.node_inertia[n] == m_.nodes.mass[n]) continue;
+    ++lighter, least = std::min(least, s_.node_inertia[n] / m_.nodes.mass[n]);
+    s_.energy.damping += 0.5 * s_.node_inertia[n] * s_.v[n].squaredNorm();
+    s_.v[n].setZero();
+    if (s_.inv_mass[n] > 0) s_.inv_mass[n] = 1.0 / m_.nodes.mass[n];
+  }
+  s_.node_inertia.clear();
   nlohmann::json boulders = nlohmann::json::object(), posts = nlohmann::json::object();
   for (int b = 0; b < m_.bodies.size(); ++b)
     if (s_.active[b]) boulders[m_.bodies.name[b]] = s_.inertia_scale[b];
@@ -147,7 +191,11 @@ nlohmann::json Relaxation::end() {
     for (int q = 0; q < m_.posts.size(); ++q) post::scale_inertia(s_, q, 1 / post_scale_[q]);
     std::fill(post_scale_.begin(), post_scale_.end(), 1.0);
   }
-  return {{"step_ratio", p_.step_ratio}, {"boulder_inertia_scale", boulders}, {"post_inertia_scale", posts}};
+  return {{"step_ratio", p_.step_ratio},
+          {"boulder_inertia_scale", boulders},
+          {"post_inertia_scale", posts},
+          {"nodes_on_fictitious_inertia", lighter},
+          {"node_inertia_scale_min", least}};
 }
 
 }  // namespace nf

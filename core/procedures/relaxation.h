@@ -3,7 +3,8 @@
 // on the step nor on the inertia that lead to it, so it runs on its own terms:
 //  - its own step: Phase::step_ratio of the critical step estimated in its current state,
 //    never below the scene's dt, estimated again at every frame;
-//  - the posts on fictitious inertia, each post's rotation at half the nodes' bound;
+//  - the posts on fictitious inertia, each post's rotation at half the nodes' bound, and
+//    the free nodes at half their largest bound (State::node_inertia);
 //  - a boulder the net has brought to rest on fictitious inertia, the least its contacts
 //    allow at the step times a margin; its weight stays m g.
 // Every kinetic energy these changes remove is booked as damping; the phase ends at rest
@@ -26,7 +27,7 @@ class Relaxation {
   // [s] The step for the current state (the scene's dt when inactive).
   double step() const;
   // Kinetic damping, after every step of a phase with Phase::kinetic_damping (active or
-  // not): at a peak of the kinetic energy every velocity is zeroed (free nodes, and the
+  // not): at a peak of the kinetic energy (on the inertias they move on) every velocity is zeroed (free nodes, and the
   // posts with their attached nodes); each boulder is quenched on its own.
   void quench_kinetic_peaks();
   // After the boulder's own quench (its velocity zeroed this step): once it touches the
@@ -40,6 +41,8 @@ class Relaxation {
   nlohmann::json end();
 
  private:
+  void posts_on_fictitious_inertia();
+  void nodes_on_fictitious_inertia();
   int contacts(int b) const;                   // boulder b's contact primitives in contact
   double boulder_inertia_needed(int b) const;  // [-] factor on its own inertia
 

@@ -6,8 +6,9 @@ namespace nf {
 
 void sample_energy(const Model& m, State& s) {
   double kin = 0, grav = 0;
+  const double* inertia = node_inertia(m, s);  // [kg]
   for (int i = 0; i < m.nodes.size(); ++i) {
-    kin += 0.5 * m.nodes.mass[i] * s.v[i].squaredNorm();
+    kin += 0.5 * inertia[i] * s.v[i].squaredNorm();
     grav -= m.nodes.mass[i] * m.gravity.dot(s.x[i]);
   }
   for (int b = 0; b < m.bodies.size(); ++b) {

@@ -108,10 +108,11 @@ void compute_forces(const Model& m, State& s, bool profile) {
     run_stage(s, kStageDamping, profile, [&] {
       // Mass-proportional damping f = -alpha m v, with the half-step velocity.
       const double a = s.damping;
-      double p = 0;  // [W] dissipated power
+      const double* inertia = node_inertia(m, s);  // [kg]
+      double p = 0;                                // [W] dissipated power
       for (int i = 0; i < m.nodes.size(); ++i) {
         if (s.inv_mass[i] == 0) continue;
-        const double c = a * m.nodes.mass[i];
+        const double c = a * inertia[i];
         s.f[i] -= c * s.v[i];
         p += c * s.v[i].squaredNorm();
       }

@@ -1,10 +1,14 @@
 // The relaxation (core/procedures/relaxation.*): active only for an equilibrium with
 // kinetic damping and a step ratio, on its own step never below the scene's dt; kinetic
 // damping zeroes every velocity at a peak of the kinetic energy and books it as damping;
-// a boulder moving against its force is quenched on its own.
+// a boulder moving against its force is quenched on its own; free nodes with headroom
+// move on fictitious inertia (their weight their own) and get their masses back at the end.
 #include "procedures/relaxation.h"
 
 #include <gtest/gtest.h>
+
+#include "model/stable_dt.h"
+#include "procedures/observers.h"
 
 #include "step/energy.h"
 #include "step/step.h"
@@ -85,6 +89,77 @@ TEST(Relaxation, KineticPeaksAreQuenchedAndBookedAsDamping) {
   relax.quench_kinetic_peaks();
   EXPECT_EQ(s.bv[0].norm(), 0.0);
   EXPECT_NEAR(s.energy.damping - b0, 0.5 * 50 * 4, 1e-9);
+}
+
+// A stiff cable holding a 2 kg node, a soft one below it holding a 50 kg node: the heavy
+// node's bound is far below the stiff one's, so it relaxes on fictitious inertia at half
+// the largest bound. The equilibrium is the static one (each cable stretched by the
+// weight below it), the real masses come back at the end, and the ledger closes to the
+// integrator's order: its error falls as the square of the step.
+struct Relaxed {
+  int steps = 0;
+  double ledger_error = 0, damping = 0;  // [J]
+};
+
+Relaxed relax_two_cables(double step_ratio) {
+  const Model m = test::model_from(
+      scene("kinetic_damping = true\nstep_ratio = " + std::to_string(step_ratio) + "\nresidual_tol = 1e-9\n") +
+      R"(
+[[point]]
+name = "heavy"
+position = [0.0, 0.0, -1.0]
+mass = 50.0
+
+[[cable]]
+name = "soft"
+points = ["mass", "heavy"]
+diameter = 0.002
+)");
+  State s = make_state(m);
+  const int a = test::node_named(m, "mass"), b = test::node_named(m, "heavy");
+  s.active[0] = 0;  // the boulder waits for a launch, as in a run
+  compute_forces(m, s);
+  sample_energy(m, s);
+  const double e0 = s.energy.total();
+  Relaxation relax(m, s, m.phases[0]);
+  EXPECT_EQ(s.node_inertia.size(), static_cast<size_t>(m.nodes.size()));
+  EXPECT_EQ(s.node_inertia[a], m.nodes.mass[a]);  // the largest bound keeps its mass
+  EXPECT_LT(s.node_inertia[b], 0.1 * m.nodes.mass[b]);
+  EXPECT_EQ(s.inv_mass[b], 1 / s.node_inertia[b]);
+  compute_forces(m, s);
+  EXPECT_EQ(s.f[b], m.nodes.mass[b] * m.gravity);  // its weight stays its own
+  s.dt = relax.step();
+  EXPECT_LE(s.dt, std::max(m.dt, step_ratio * critical_step(m, s) * (1 + 1e-12)));  // the lighter state's step
+  const double wscale = m.nodes.mass[a] * m.gravity.norm();
+  Relaxed r;
+  for (; r.steps < 100000 && out_of_balance(m, s, wscale).value > 1e-9; ++r.steps) {
+    step(m, s);
+    relax.quench_kinetic_peaks();
+  }
+  EXPECT_LT(r.steps, 100000);
+  relax.end();
+  EXPECT_TRUE(s.node_inertia.empty());
+  EXPECT_EQ(s.inv_mass[b], 1.0 / m.nodes.mass[b]);
+  EXPECT_EQ(s.v[b].norm(), 0.0);
+  // The static answer: each cable stretched by the weight below it (EA (L - L0) / L0, L0 1 m).
+  const double g = m.gravity.norm();
+  const double za = -(m.nodes.mass[a] + m.nodes.mass[b]) * g / m.bars.ea[0];
+  const double zb = -1 + za - m.nodes.mass[b] * g / m.bars.ea[1];
+  EXPECT_NEAR(s.x[a].z(), za, 1e-6 * std::abs(za));
+  EXPECT_NEAR(s.x[b].z(), zb, 1e-6 * std::abs(zb + 1 - za));
+  sample_energy(m, s);
+  r.ledger_error = s.energy.total() - e0;
+  r.damping = s.energy.damping;
+  return r;
+}
+
+TEST(Relaxation, FreeNodesWithHeadroomRelaxOnFictitiousInertia) {
+  const Relaxed coarse = relax_two_cables(0.8), fine = relax_two_cables(0.1);
+  std::printf("step ratio 0.8: %d steps, ledger %.2e of the damping; 0.1: %d steps, %.2e\n", coarse.steps,
+              coarse.ledger_error / coarse.damping, fine.steps, fine.ledger_error / fine.damping);
+  EXPECT_LT(std::abs(fine.ledger_error), 2e-3 * fine.damping);
+  const double order = std::log(coarse.ledger_error / fine.ledger_error) / std::log(8.0);
+  EXPECT_NEAR(order, 2.0, 0.2);  // the integrator's, not a booking error (which would not fall)
 }
 
 }  // namespace
