@@ -11,11 +11,14 @@ namespace nf {
 
 namespace {
 
-// [-] A boulder's fictitious inertia over the least its contacts allow. At the least it
-// chatters against its contacts and keeps the net's kinetic energy peaking; on its own
-// mass a 660 kg block creeps for seconds against a net the kinetic damping keeps stopping
-// (barrier A's hold: 100k steps at 1, 78k at 10, 97k at 100).
-constexpr double kBoulderInertiaMargin = 10;
+// [-] A boulder's fictitious inertia over the least its contacts allow (which leaves its
+// own step 2.5 times the relaxation's). On its own mass a 660 kg block creeps for seconds
+// against a net the kinetic damping keeps stopping. With the nodes on their masses the
+// least made it chatter against its contacts and keep the net's kinetic energy peaking
+// (barrier A's hold: 100k steps at 1, 78k at 10, 97k at 100); with the nodes on
+// fictitious inertia too it settles with them (A's hold: 21.5k steps at 1, 37.0k at 3,
+// 69.7k at 10; B's holds, which the posts end, 0.94-1.01 s of relaxation at 1 and 10).
+constexpr double kBoulderInertiaMargin = 1;
 
 }  // namespace
 
