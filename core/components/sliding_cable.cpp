@@ -401,14 +401,14 @@ double commit_units(const SlidingCables& sc, State& s, int c, bool moved, const 
   return moved ? friction_work(sc, s, f, f + sc.count[c], ea, l_old, st.tension.data(), e1) : 0.0;
 }
 
-}  // namespace
-
-double solve(const Model& m, State& s, int c) {
+// The solve of cable c, compiled apart for divided cables (kDivided) and the others.
+template <bool kDivided>
+double solve_cable(const Model& m, State& s, int c) {
   const SlidingCables& sc = m.sliding;
   SlidingCableState& st = s.slide;
   const int f = sc.first[c], n_seg = sc.count[c];
   // The solve's units: the segments, or on a divided cable its spans (see gather_units).
-  const bool divided = sc.units[c] < n_seg;
+  constexpr bool divided = kDivided;
   const int n = sc.units[c], e = f + n;
   const double ea = sc.ea[c];
   const bool friction = m.has(kSlidingFriction);
@@ -803,6 +803,12 @@ double solve(const Model& m, State& s, int c) {
     s.f[sc.n1[k]] -= fk;
   }
   return released;
+}
+
+}  // namespace
+
+double solve(const Model& m, State& s, int c) {
+  return m.sliding.units[c] < m.sliding.count[c] ? solve_cable<true>(m, s, c) : solve_cable<false>(m, s, c);
 }
 
 void forces(const Model& m, State& s) {
