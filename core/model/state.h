@@ -128,7 +128,8 @@ struct State {
 // Allocates and fills a State with the Model's initial conditions.
 State make_state(const Model& m);
 
-// [kg] Node i's inertia as it moves now (State::node_inertia: its mass but in a relaxation).
+// [kg] The nodes' inertias as they move now (State::node_inertia in a relaxation, else
+// their masses), indexed by node.
 inline const double* node_inertia(const Model& m, const State& s) {
   return s.node_inertia.empty() ? m.nodes.mass.data() : s.node_inertia.data();
 }

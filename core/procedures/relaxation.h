@@ -6,7 +6,7 @@
 //  - the posts on fictitious inertia, each post's rotation at half the nodes' bound, and
 //    the free nodes at half their largest bound (State::node_inertia);
 //  - a boulder the net has brought to rest on fictitious inertia, the least its contacts
-//    allow at the step times a margin; its weight stays m g.
+//    allow at the step; its weight stays m g.
 // Every kinetic energy these changes remove is booked as damping; the phase ends at rest
 // with the real inertias back. The runner owns the clock; this owns the inertias.
 #include <vector>
@@ -27,8 +27,9 @@ class Relaxation {
   // [s] The step for the current state (the scene's dt when inactive).
   double step() const;
   // Kinetic damping, after every step of a phase with Phase::kinetic_damping (active or
-  // not): at a peak of the kinetic energy (on the inertias they move on) every velocity is zeroed (free nodes, and the
-  // posts with their attached nodes); each boulder is quenched on its own.
+  // not): at a peak of the kinetic energy (on the inertias they move on) every velocity is
+  // zeroed (free nodes, and the posts with their attached nodes); each boulder is quenched
+  // on its own.
   void quench_kinetic_peaks();
   // After the boulder's own quench (its velocity zeroed this step): once it touches the
   // net, it settles on fictitious inertia from here on.
