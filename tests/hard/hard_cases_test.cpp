@@ -128,13 +128,25 @@ TEST(Hard, ImpactNextToAPost) {
   EXPECT_GT(post_load(o, "P1"), post_load(o, "P2"));
 }
 
-// At the top edge the block is held and the upper cable's devices work more than the
-// lower cable's.
+// At the top edge, 0.05 m under the upper cable, the block drags that cable down (its
+// 5 kN devices feed it, the lower cable's do not move), the net's top border folds under
+// the block along the net's plane and the block goes over it: summary.json says so.
 TEST(Hard, ImpactOnTheTopEdge) {
-  const Outcome o = run_case("top edge", build("", {"phase.1.target=[1.25, 0.0, 1.05]"}));
-  EXPECT_TRUE(impact(o)["boulder_stopped"].get<bool>());
-  EXPECT_FALSE(impact(o)["boulder_passed"].get<bool>());
+  const Model m = build("", {"phase.1.target=[1.25, 0.0, 1.05]"});
+  const Outcome o = run_case("top edge", m);
+  EXPECT_TRUE(impact(o)["boulder_passed"].get<bool>());
+  EXPECT_NE(o.warnings.find("went through the barrier"), std::string::npos) << o.warnings;
   EXPECT_GT(devices(o, {"UL", "UR"}), devices(o, {"LL", "LR"}));
+  // The net's top row across the block's width (radius 0.2 m) ends below its centre.
+  const Vec3 b = o.r.state.bx[0];  // [m]
+  double z_top = -1e300;           // [m] the highest of those nodes along the net's height
+  int n = 0;
+  for (int i = 0; i < m.nodes.size(); ++i)
+    if (m.nodes.name[i].rfind("net[", 0) == 0 && m.nodes.name[i].find(",6]") != std::string::npos &&
+        std::abs(o.r.state.x[i].x() - b.x()) < 0.2)
+      z_top = std::max(z_top, o.r.state.x[i].z()), ++n;
+  EXPECT_GE(n, 2);
+  EXPECT_LT(z_top, b.z());
 }
 
 // Frictionless sliding lets the cables feed the devices more, and what it books as
