@@ -20,6 +20,16 @@ namespace {
 // 69.7k at 10; B's holds, which the posts end, 0.94-1.01 s of relaxation at 1 and 10).
 constexpr double kBoulderInertiaMargin = 1;
 
+// [1/s^2] The free nodes' largest bound in w2 (node_omega2), the one the posts and the
+// nodes are put at half of: the posts' attachments move with their posts and anchored
+// nodes not at all (inverse mass 0 in the state), so neither counts.
+double free_nodes_bound(const Model& m, const State& s, const std::vector<double>& w2) {
+  double w2n = 0;
+  for (int n = 0; n < m.nodes.size(); ++n)
+    if (s.inv_mass[n] > 0) w2n = std::max(w2n, w2[n]);
+  return w2n;
+}
+
 }  // namespace
 
 Relaxation::Relaxation(const Model& m, State& s, const Phase& p)
@@ -39,11 +49,7 @@ void Relaxation::posts_on_fictitious_inertia() {
   // equilibrium 28,900 steps (30,000 at half), but the hold no longer converges in 3 s; at
   // a quarter: 34,100.
   const std::vector<double> w2 = node_omega2(m, nullptr, nullptr, &s);
-  std::vector<uint8_t> attached(m.nodes.size(), 0);
-  for (int n : m.posts.att_node) attached[n] = 1;
-  double w2n = 0;  // [1/s^2] the nodes' largest bound
-  for (int n = 0; n < m.nodes.size(); ++n)
-    if (!attached[n]) w2n = std::max(w2n, w2[n]);
+  const double w2n = free_nodes_bound(m, s, w2);
   const double ke0 = post::kinetic(m, s);
   for (int q = 0; q < m.posts.size(); ++q) {
     const double g = 2 * post::omega2_of(m, w2, q) / w2n;
@@ -65,9 +71,7 @@ void Relaxation::nodes_on_fictitious_inertia() {
   const Model& m = m_;
   State& s = s_;
   const std::vector<double> w2 = node_omega2(m, nullptr, nullptr, &s);
-  double w2n = 0;  // [1/s^2] the free nodes' largest bound
-  for (int n = 0; n < m.nodes.size(); ++n)
-    if (s.inv_mass[n] > 0) w2n = std::max(w2n, w2[n]);
+  const double w2n = free_nodes_bound(m, s, w2);
   if (!(w2n > 0)) return;
   s.node_inertia = m.nodes.mass;
   for (int n = 0; n < m.nodes.size(); ++n) {
