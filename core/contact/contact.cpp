@@ -466,6 +466,7 @@ void ground_stage(const Model& m, State& s) {
   const double dt = s.dt;
   double elastic = 0;
   Vec3* u = s.ground_u.data();
+  const double* inertia = node_inertia(m, s);  // [kg] (the dashpot's mass)
   // Nodes.
   for (int i = 0; i < m.nodes.size(); ++i) {
     const double h = (s.x[i] - g.point).dot(g.normal);
@@ -476,7 +477,7 @@ void ground_stage(const Model& m, State& s) {
       }
       continue;
     }
-    s.f[i] += point_penalty(g.law, friction, -h, g.normal, s.v[i], node_inertia(m, s)[i], u[i], dt, s, elastic);
+    s.f[i] += point_penalty(g.law, friction, -h, g.normal, s.v[i], inertia[i], u[i], dt, s, elastic);
   }
   // Bodies: the sphere's lowest point, or every vertex of a polyhedron.
   int slot = m.nodes.size();
