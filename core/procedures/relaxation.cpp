@@ -20,6 +20,24 @@ namespace {
 // 69.7k at 10; B's holds, which the posts end, 0.94-1.01 s of relaxation at 1 and 10).
 constexpr double kBoulderInertiaMargin = 1;
 
+// After every peak of the kinetic energy the free nodes' velocities are damped by 1 - a per
+// step: a = kPeakDamping [-] from the peak, falling by kPeakDampingDecay per step after
+// kPeakDampingDelay steps, left at 0 below kPeakDampingFloor (~ 550 steps on). The
+// schedule is FIRE's for its mixing factor (Bitzek et al. 2006, PRL 97 170201), without
+// its steering of v towards f. The motion that restarts from rest after a peak is first
+// the fast modes' (largest accelerations): they are damped out there, and the slow modes,
+// which take longer to start, then run free to the next peak. Relaxation steps over 4
+// round-off runs: barrier B 244k on kinetic damping with the scene's 5 /s of mass-
+// proportional damping, 215k on kinetic damping alone, 182k with this; barrier A 46.4k,
+// 47.5k, 39.1k. The start 0.1 / 0.5 or the decay 0.98 / 0.995 gave 189-199k on B
+// (within the runs' spread). FIRE's steering as well: 184-196k, and steered by the
+// whole net's |v| / |f| a stiff node took velocity kicks far above dt f / m: it chattered
+// at +-10 N (a period of 3 steps) and held one removal for 0.9 s.
+constexpr double kPeakDamping = 0.25;
+constexpr double kPeakDampingDecay = 0.99;
+constexpr int kPeakDampingDelay = 5;  // [steps]
+constexpr double kPeakDampingFloor = 1e-3;
+
 // [1/s^2] The free nodes' largest bound in w2 (node_omega2), the one the posts and the
 // nodes are put at half of: the posts' attachments move with their posts and anchored
 // nodes not at all (inverse mass 0 in the state), so neither counts.
@@ -33,7 +51,7 @@ double free_nodes_bound(const Model& m, const State& s, const std::vector<double
 }  // namespace
 
 Relaxation::Relaxation(const Model& m, State& s, const Phase& p)
-    : m_(m), s_(s), p_(p), post_scale_(m.posts.size(), 1.0) {
+    : m_(m), s_(s), p_(p), post_scale_(m.posts.size(), 1.0), alpha_(kPeakDamping) {
   active_ = p.type == PhaseType::kEquilibrium && p.kinetic_damping && p.step_ratio > 0;
   if (!active_) return;
   if (m.posts.size() > 0) posts_on_fictitious_inertia();
@@ -112,11 +130,18 @@ double Relaxation::boulder_inertia_needed(int b) const {
 void Relaxation::quench_kinetic_peaks() {
   const Model& m = m_;
   State& s = s_;
+  // The free nodes' kinetic energy [J] (with the velocities before this step's damping)
+  // and their velocities damped by 1 - a: a peak zeroes them anyway.
+  const double b = 1 - alpha_;
   double ke = 0;
   const double* inertia = node_inertia(m, s);  // [kg]
   for (int n = 0; n < m.nodes.size(); ++n)
-    if (s.inv_mass[n] > 0) ke += inertia[n] * s.v[n].squaredNorm();
+    if (s.inv_mass[n] > 0) {
+      ke += inertia[n] * s.v[n].squaredNorm();
+      if (alpha_ > 0) s.v[n] *= b;
+    }
   ke *= 0.5;
+  const double ke_nodes = ke;
   if (m.posts.size() > 0) ke += post::kinetic(m, s);
   if (ke < ke_prev_) {
     for (int n = 0; n < m.nodes.size(); ++n)
@@ -124,6 +149,13 @@ void Relaxation::quench_kinetic_peaks() {
     if (m.posts.size() > 0) post::stop(m, s);
     s.energy.damping += ke;
     ke = 0;
+    alpha_ = kPeakDamping, since_peak_ = 0;
+  } else if (alpha_ > 0) {
+    const double lost = (1 - b * b) * ke_nodes;  // [J]
+    s.energy.damping += lost;
+    ke -= lost;
+    if (++since_peak_ > kPeakDampingDelay) alpha_ *= kPeakDampingDecay;
+    if (alpha_ < kPeakDampingFloor) alpha_ = 0;
   }
   ke_prev_ = ke;
   // A boulder is quenched on its own: its velocity is zeroed when it moves against its

@@ -28,8 +28,9 @@ class Relaxation {
   double step() const;
   // Kinetic damping, after every step of a phase with Phase::kinetic_damping (active or
   // not): at a peak of the kinetic energy (on the inertias they move on) every velocity is
-  // zeroed (free nodes, and the posts with their attached nodes); each boulder is quenched
-  // on its own.
+  // zeroed (free nodes, and the posts with their attached nodes); in the steps after a peak
+  // (and the phase's first) the free nodes' velocities are damped by a factor that fades
+  // out; each boulder is quenched on its own.
   void quench_kinetic_peaks();
   // After the boulder's own quench (its velocity zeroed this step): once it touches the
   // net, it settles on fictitious inertia from here on.
@@ -53,6 +54,8 @@ class Relaxation {
   bool active_ = false;
   std::vector<double> post_scale_;  // [-] (n_post) factor on each post's inertia
   double ke_prev_ = 0;              // [J] the last step's kinetic energy (kinetic damping)
+  double alpha_;                    // [-] the velocity damping per step now (after a peak)
+  int since_peak_ = 0;              // [steps] since the last peak
 };
 
 }  // namespace nf

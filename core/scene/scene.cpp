@@ -154,9 +154,11 @@ void read_phases(Table& root, ModelBuilder& b) {
     const bool remove = proto == "SEL" || (proto == "repeat" && test.boolean("removal", true));
     Phase eq;
     eq.type = PhaseType::kEquilibrium;
-    eq.damping = test.number("damping", 2.0, Range::non_negative());           // [1/s]
     eq.residual_tol = test.number("residual_tol", 1e-3, Range::closed(0, 1));  // [-]
     eq.kinetic_damping = test.boolean("kinetic_damping", true);
+    // Mass-proportional damping only slows a relaxation down (docs/procedures.md); without
+    // kinetic damping it is what brings the barrier to rest.
+    eq.damping = test.number("damping", eq.kinetic_damping ? 0.0 : 2.0, Range::non_negative());  // [1/s]
     eq.step_ratio = read_step_ratio(test, eq.kinetic_damping);
     const double t_eq = test.number("equilibrium_time", 2.0, Range::open_closed(0, 1e4));  // [s]
     const double t_imp = test.number("impact_time", 0.4, Range::open_closed(0, 1e4));      // [s]

@@ -128,11 +128,13 @@ TEST(Hard, ImpactNextToAPost) {
   EXPECT_GT(post_load(o, "P1"), post_load(o, "P2"));
 }
 
-// At the top edge, 0.05 m under the upper cable, the block drags that cable down (its
-// 5 kN devices feed it, the lower cable's do not move), the net's top border folds under
-// the block along the net's plane and the block goes over it: summary.json says so.
+// At the top edge, 0.03 m under the upper cable (at the post heads, 1.1 m), the block
+// drags that cable down (its 5 kN devices feed it, the lower cable's do not move), the
+// net's top border folds under the block along the net's plane and the block goes over
+// it: summary.json says so. The edge of the held cases lies 0.04-0.05 m under the cable
+// and moves with the pre-test state (docs/limits.md); 0.03 m is past it.
 TEST(Hard, ImpactOnTheTopEdge) {
-  const Model m = build("", {"phase.1.target=[1.25, 0.0, 1.05]"});
+  const Model m = build("", {"phase.1.target=[1.25, 0.0, 1.07]"});
   const Outcome o = run_case("top edge", m);
   EXPECT_TRUE(impact(o)["boulder_passed"].get<bool>());
   EXPECT_NE(o.warnings.find("went through the barrier"), std::string::npos) << o.warnings;

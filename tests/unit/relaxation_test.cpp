@@ -1,6 +1,7 @@
 // The relaxation (core/procedures/relaxation.*): active only for an equilibrium with
 // kinetic damping and a step ratio, on its own step never below the scene's dt; kinetic
-// damping zeroes every velocity at a peak of the kinetic energy and books it as damping;
+// damping zeroes every velocity at a peak of the kinetic energy and books it as damping,
+// and damps the velocities by a factor fading out after each peak;
 // a boulder moving against its force is quenched on its own; free nodes with headroom
 // move on fictitious inertia (their weight their own) and get their masses back at the end.
 #include "procedures/relaxation.h"
@@ -73,14 +74,30 @@ TEST(Relaxation, KineticPeaksAreQuenchedAndBookedAsDamping) {
   State s = make_state(m);
   Relaxation relax(m, s, m.phases[0]);
   const int n = test::node_named(m, "mass");
+  const double mass = m.nodes.mass[n];
   s.v[n] = Vec3(0, 0, -1);       // 1 J
-  relax.quench_kinetic_peaks();  // rising from 0: kept
-  EXPECT_EQ(s.v[n], Vec3(0, 0, -1));
+  relax.quench_kinetic_peaks();  // rising from 0: kept, damped by a quarter (the phase's start)
+  EXPECT_DOUBLE_EQ(s.v[n].z(), -0.75);
+  EXPECT_NEAR(s.energy.damping, 0.5 * mass * (1 - 0.75 * 0.75), 1e-12);
   s.v[n] = Vec3(0, 0, -0.5);  // falling: the peak has passed, every velocity is zeroed
-  const double before = s.energy.damping;
+  double before = s.energy.damping;
   relax.quench_kinetic_peaks();
   EXPECT_EQ(s.v[n].norm(), 0.0);
-  EXPECT_NEAR(s.energy.damping - before, 0.5 * m.nodes.mass[n] * 0.25, 1e-12);  // its kinetic energy then
+  EXPECT_NEAR(s.energy.damping - before, 0.5 * mass * 0.25, 1e-12);  // its kinetic energy then
+  // Rising again: damped by a quarter for 6 steps after the peak, then by 0.99 less each
+  // step, and no longer once the factor is below 1e-3.
+  double factor = 0.25;
+  for (int k = 1; k <= 700; ++k) {
+    const double v0 = -1e-3 * k;  // [m/s] rising kinetic energy
+    s.v[n] = Vec3(0, 0, v0);
+    before = s.energy.damping;
+    relax.quench_kinetic_peaks();
+    ASSERT_DOUBLE_EQ(s.v[n].z(), (1 - factor) * v0) << "step " << k;
+    ASSERT_NEAR(s.energy.damping - before, 0.5 * mass * v0 * v0 * (1 - (1 - factor) * (1 - factor)), 1e-15);
+    if (k > 5) factor *= 0.99;
+    if (factor < 1e-3) factor = 0;
+  }
+  EXPECT_EQ(factor, 0.0);
   // A boulder moving against its force is stopped on its own and its energy booked.
   s.active[0] = 1;
   s.bv[0] = Vec3(0, 0, 2);
