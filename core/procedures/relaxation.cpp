@@ -28,8 +28,8 @@ constexpr double kBoulderInertiaMargin = 1;
 // the fast modes' (largest accelerations): they are damped out there, and the slow modes,
 // which take longer to start, then run free to the next peak. Relaxation steps over 4
 // round-off runs: barrier B 244k on kinetic damping with the scene's 5 /s of mass-
-// proportional damping, 215k on kinetic damping alone, 182k with this; barrier A 46.4k,
-// 47.5k, 39.1k. The start 0.1 / 0.5 or the decay 0.98 / 0.995 gave 189-199k on B
+// proportional damping, 215k on kinetic damping alone, 190k with this; barrier A 46.4k,
+// 47.5k, 36.7k. The start 0.1 / 0.5 or the decay 0.98 / 0.995 gave 189-199k on B
 // (within the runs' spread). FIRE's steering as well: 184-196k, and steered by the
 // whole net's |v| / |f| a stiff node took velocity kicks far above dt f / m: it chattered
 // at +-10 N (a period of 3 steps) and held one removal for 0.9 s.
