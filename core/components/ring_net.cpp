@@ -75,6 +75,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <immintrin.h>
 #include <numbers>
 
 #include "base/axial_damping.h"
@@ -600,13 +601,15 @@ void ring_one(Pass& p, int r) {
   for (int i = 0; i < 4; ++i) p.f[q[i]] += fn[i];
 }
 
-// Rings r0 .. r0 + 3 together, one AVX lane each (4 doubles; compiled for AVX, run where the
-// CPU has it, chosen at run time): the same operations in the same order as ring_one (no
-// FMA), so forces, plastic elongations and the ledger are bit-identical
-// (tests/unit/ring_net_test.cpp, RingNetDynamics.LanesMatchRingByRing). The laws run on all
-// lanes with their elastic branch; a lane where one yields runs its laws again with
-// ring_one's code. The rings must be intact and of one type. (Two SSE2 lanes were tried:
-// no faster than ring by ring, the gathers eat the gain; limit_bench BM_RingKernel.)
+// Rings in SIMD lanes, one ring per lane (components/ring_net_lanes.inc, compiled for AVX
+// with 4 lanes and for AVX-512 with 8, run where the CPU has them, chosen at run time): the
+// same operations in the same order as ring_one (no FMA), so forces, plastic elongations
+// and the ledger are bit-identical (tests/unit/ring_net_test.cpp,
+// RingNetDynamics.LanesMatchRingByRing). The laws run on all lanes with their elastic
+// branch; a lane where one yields runs its laws again with ring_one's code. The rings must
+// be intact and of one type. limit_bench BM_RingKernel on barrier A's impact: 35.7 ns per
+// ring one by one, 20.1 in 4 lanes, 16.3 in 8 (two SSE2 lanes were no faster than one by
+// one: the gathers ate the gain).
 #if defined(__x86_64__) && defined(__GNUC__)
 #define NF_RING_LANES 1
 #pragma GCC push_options
@@ -615,153 +618,110 @@ namespace avx {
 constexpr int W = 4;
 static_assert(W == kRingStride);
 using V = double __attribute__((vector_size(32)));  // GCC vector extension
+using M = decltype(V{} > V{});                      // comparison masks: all bits set in a true lane
 [[gnu::always_inline]] inline V vsqrt(V a) { return __builtin_ia32_sqrtpd256(a); }
-// Bit j set where lane j of a comparison's mask is.
-[[gnu::always_inline]] inline int lanes_set(V mask) { return __builtin_ia32_movmskpd256(mask); }
-
-// The W values from a (a vector load, unaligned).
-[[gnu::always_inline]] inline V load(const double* a) {
+[[gnu::always_inline]] inline int lanes_set(M mask) { return __builtin_ia32_movmskpd256(reinterpret_cast<V>(mask)); }
+// Linkage k of the W rings from a linkage array of K per ring: one unaligned load.
+[[gnu::always_inline]] inline V load_k(const double* a, int k, int /*K*/) {
   V v;
-  std::memcpy(&v, a, sizeof v);
+  std::memcpy(&v, a + kRingStride * k, sizeof v);
   return v;
 }
-
-// A vector of the W values f(0) .. f(W - 1).
+[[gnu::always_inline]] inline int lane_offset(int j, int /*K*/) { return j; }
 template <class F>
 [[gnu::always_inline]] inline V lanes(F f) {
   return V{f(0), f(1), f(2), f(3)};
 }
-
-void ring_lanes(Pass& p, int r0) {
-  const int* q = &p.rn.node[4 * r0];
-  const Vec3* x = p.x;
-  const RingType& t = p.rn.types[p.rn.type[r0]];
-  V px[4], py[4], pz[4];
-  for (int i = 0; i < 4; ++i) {
-    px[i] = lanes([&](int j) { return x[q[4 * j + i]].x(); });
-    py[i] = lanes([&](int j) { return x[q[4 * j + i]].y(); });
-    pz[i] = lanes([&](int j) { return x[q[4 * j + i]].z(); });
-  }
-  // Linkage k of the W rings: W consecutive values (r0 is a multiple of W = kRingStride),
-  // one vector load.
-  double* ep0 = &p.st.plastic[linkage_at(r0, 0, 7)];
-  const double* l0 = &p.rn.rest[linkage_at(r0, 0, 6)];
-
-  const V zero = {};
-  V dx[6], dy[6], dz[6], len[6], e[6], fk[6];
-  using M = decltype(V{} > V{});  // comparison masks: all bits set in a true lane
-  M yields = M{} != M{};          // the lanes where a law yields
-  M degenerate = yields;          // the lanes with a linkage of no (or no finite) length
-#pragma GCC unroll 6
-  for (int k = 0; k < 6; ++k) {
-    dx[k] = px[kB[k]] - px[kA[k]];
-    dy[k] = py[kB[k]] - py[kA[k]];
-    dz[k] = pz[kB[k]] - pz[kA[k]];
-    len[k] = vsqrt(dx[k] * dx[k] + dy[k] * dy[k] + dz[k] * dz[k]);
-    degenerate |= ~(len[k] > 0);
-    const RingLaw& l = k < 4 ? t.side : t.diagonal;
-    const V ep = load(ep0 + kRingStride * k);
-    e[k] = len[k] - load(l0 + kRingStride * k);
-    fk[k] = l.k * (e[k] - ep);
-    if (p.plastic_on) {
-      const V xi = fk[k] - l.hp * ep;  // |xi| > fy, NaN never
-      yields |= (xi > l.fy) | (-xi > l.fyc);
-    }
-  }
-  // ring_one skips a linkage of no length: such a group (never seen in a run) is left to it.
-  if (lanes_set(reinterpret_cast<V>(degenerate))) {
-    for (int j = 0; j < W; ++j) ring_one(p, r0 + j);
-    return;
-  }
-  const V per = len[0] + len[1] + len[2] + len[3];
-  const V ep6 = load(ep0 + kRingStride * 6);
-  const V ew = per - t.wire_length;
-  const V tf = t.perimeter.k * (ew - ep6);
-  V tp = tf > 0 ? tf : zero;
-  if (p.plastic_on) yields |= (tf > 0) & (tf - t.perimeter.hp * ep6 > t.perimeter.fy);
-
-  // Yielding lanes: ring_one's laws (which update the plastic elongations), their work
-  // kept per lane so that it joins the ledger in ring order.
-  double inc[W][7];
-  const int yielding = lanes_set(reinterpret_cast<V>(yields));
-  if (yielding) {
-    for (int j = 0; j < W; ++j) {
-      if (!(yielding >> j & 1)) continue;
-      double* ep = ep0 + j;  // kRingStride apart
-      for (int k = 0; k < 6; ++k) {
-        inc[j][k] = 0;
-        fk[k][j] = bar_law(e[k][j], ep[kRingStride * k], k < 4 ? t.side : t.diagonal, true, inc[j][k]);
-      }
-      inc[j][6] = 0;
-      tp[j] = loop_law(ew[j], ep[kRingStride * 6], t.perimeter, true, inc[j][6]);
-    }
-  }
-
-  V fx[4] = {zero, zero, zero, zero}, fy[4] = {zero, zero, zero, zero}, fz[4] = {zero, zero, zero, zero};
-#pragma GCC unroll 6
-  for (int k = 0; k < 6; ++k) {
-    const V sc = (k < 4 ? fk[k] + tp : fk[k]) / len[k];
-    const V ex = sc * dx[k], ey = sc * dy[k], ez = sc * dz[k];
-    fx[kA[k]] += ex, fy[kA[k]] += ey, fz[kA[k]] += ez;
-    fx[kB[k]] -= ex, fy[kB[k]] -= ey, fz[kB[k]] -= ez;
-  }
-  for (int j = 0; j < W; ++j) {
-    if (yielding >> j & 1)
-      for (int k = 0; k < 7; ++k) p.work += inc[j][k];
-    const double fs[4] = {fk[0][j], fk[1][j], fk[2][j], fk[3][j]};
-    if (!record_ring(p, r0 + j, tp[j], fs)) {
-      const Vec3 fn[4] = {{fx[0][j], fy[0][j], fz[0][j]},
-                          {fx[1][j], fy[1][j], fz[1][j]},
-                          {fx[2][j], fy[2][j], fz[2][j]},
-                          {fx[3][j], fy[3][j], fz[3][j]}};
-      break_ring(p, r0 + j, fn);
-      continue;
-    }
-    // Component by component from the lanes (a Vec3 built from them would go through
-    // memory, a store-forwarding stall per node).
-    for (int i = 0; i < 4; ++i) {
-      double* fi = p.f[q[4 * j + i]].data();
-      fi[0] += fx[i][j];
-      fi[1] += fy[i][j];
-      fi[2] += fz[i][j];
-    }
-  }
-}
+#include "components/ring_net_lanes.inc"
 }  // namespace avx
 #pragma GCC pop_options
 
-// Whether this CPU runs AVX (asked once; __builtin_cpu_init first, as a static initializer
-// elsewhere may call this before libgcc's own).
+// Rings r0 .. r0 + 7 in AVX-512 lanes (8 doubles): twice the square roots and divisions
+// per instruction where the CPU runs 512-bit ones at full width. The same code as the
+// 4 lanes, without FMA contraction (AVX-512 has FMA; a fused a b + c rounds once, the
+// ring-by-ring code twice), so the bits are the same.
+#pragma GCC push_options
+#pragma GCC target("avx512f,avx512dq")
+#pragma GCC optimize("fp-contract=off")
+namespace avx512 {
+constexpr int W = 8;
+static_assert(W == 2 * kRingStride);
+using V = double __attribute__((vector_size(64)));
+using M = decltype(V{} > V{});
+// (the builtin, not _mm512_sqrt_pd: its undefined pass-through trips -Wuninitialized)
+[[gnu::always_inline]] inline V vsqrt(V a) {
+  return __builtin_ia32_sqrtpd512_mask(a, a, static_cast<__mmask8>(-1), _MM_FROUND_CUR_DIRECTION);
+}
+[[gnu::always_inline]] inline int lanes_set(M mask) {
+  return __builtin_ia32_cvtq2mask512(reinterpret_cast<__v8di>(mask));  // vpmovq2m (AVX-512 DQ)
+}
+// Linkage k of the W rings: the two groups of kRingStride rings lie K kRingStride apart.
+[[gnu::always_inline]] inline V load_k(const double* a, int k, int K) {
+  using H = double __attribute__((vector_size(32)));
+  H lo, hi;
+  std::memcpy(&lo, a + kRingStride * k, sizeof lo);
+  std::memcpy(&hi, a + kRingStride * (K + k), sizeof hi);
+  return __builtin_shufflevector(lo, hi, 0, 1, 2, 3, 4, 5, 6, 7);
+}
+[[gnu::always_inline]] inline int lane_offset(int j, int K) {
+  return j / kRingStride * kRingStride * K + j % kRingStride;
+}
+template <class F>
+[[gnu::always_inline]] inline V lanes(F f) {
+  return V{f(0), f(1), f(2), f(3), f(4), f(5), f(6), f(7)};
+}
+#include "components/ring_net_lanes.inc"
+}  // namespace avx512
+#pragma GCC pop_options
+
+// Whether this CPU runs AVX, AVX-512 (asked once; __builtin_cpu_init first, as a static
+// initializer elsewhere may call this before libgcc's own).
 bool have_avx() {
   static const bool yes = (__builtin_cpu_init(), __builtin_cpu_supports("avx"));
   return yes;
 }
+bool have_avx512() {
+  static const bool yes =
+      (__builtin_cpu_init(), __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq"));
+  return yes;
+}
 #endif
 
+using Kernel = void (*)(Pass&, int);
+
+// Rings r .. r + w - 1 through kernel if they are intact and of one type; false if not.
+template <int w, Kernel kernel>
+inline bool group(Pass& p, int r) {
+  const uint8_t* broken = p.st.broken.data();
+  const int* type = p.rn.type.data();
+  for (int j = 0; j < w; ++j)
+    if (broken[r + j] || type[r + j] != type[r]) return false;
+  kernel(p, r);
+  return true;
+}
+
 // One pass over the rings: groups of w through kernel where they are intact and of one
-// type, the others one by one.
-template <int w, void (*kernel)(Pass&, int)>
+// type, the others (and the rings left at the end) in groups of w2 through kernel2, the
+// rest one by one; always in ring order.
+template <int w, Kernel kernel, int w2, Kernel kernel2>
 void pass(const Model& m, State& s) {
-  const RingNets& rn = m.rings;
-  const int n = rn.size();
+  const int n = m.rings.size();
   RingNetState& st = s.ring;
-  Pass p{
-      rn,          st, s, s.x.data(), s.f.data(), m.has(kPlasticity), m.has(kRupture), 0.0, st.peak_all, st.peak_phase,
-      st.peak_ring};
+  Pass p{m.rings,         st,  s,           s.x.data(),    s.f.data(),  m.has(kPlasticity),
+         m.has(kRupture), 0.0, st.peak_all, st.peak_phase, st.peak_ring};
   const uint8_t* broken = st.broken.data();
-  const int* type = rn.type.data();
+  auto narrow = [&](int r, int count) {  // rings r .. r + count - 1 (count a multiple of w2)
+    for (int h = r; h < r + count; h += w2)
+      if (!group<w2, kernel2>(p, h))
+        for (int j = h; j < h + w2; ++j)
+          if (!broken[j]) ring_one(p, j);
+  };
   int r = 0;
-  for (; r + w <= n; r += w) {
-    bool group = true;
-    for (int j = 0; j < w; ++j) group &= !broken[r + j] && type[r + j] == type[r];
-    if (group) {
-      kernel(p, r);
-      continue;
-    }
-    for (int j = 0; j < w; ++j)
-      if (!broken[r + j]) ring_one(p, r + j);
-  }
-  for (; r < n; ++r)
+  for (; r + w <= n; r += w)
+    if (!group<w, kernel>(p, r)) narrow(r, w);
+  const int tail = (n - r) / w2 * w2;
+  narrow(r, tail);
+  for (r += tail; r < n; ++r)
     if (!broken[r]) ring_one(p, r);
   st.peak_all = p.peak_all;
   st.peak_phase = p.peak_phase;
@@ -773,14 +733,15 @@ void pass(const Model& m, State& s) {
 
 int forces_lanes(const Model& m, State& s, int lanes) {
 #ifdef NF_RING_LANES
-  if (lanes >= 4 && have_avx()) return pass<4, avx::ring_lanes>(m, s), 4;
+  if (lanes >= 8 && have_avx512()) return pass<8, avx512::ring_lanes, 4, avx::ring_lanes>(m, s), 8;
+  if (lanes >= 4 && have_avx()) return pass<4, avx::ring_lanes, 1, ring_one>(m, s), 4;
 #endif
-  pass<1, ring_one>(m, s);
+  pass<1, ring_one, 1, ring_one>(m, s);
   return 1;
 }
 
 // Hot loop: as many lanes as the CPU has.
-void forces(const Model& m, State& s) { forces_lanes(m, s, 4); }
+void forces(const Model& m, State& s) { forces_lanes(m, s, 8); }
 
 void energy(const Model& m, const State& s, Ledger& led) {
   const RingNets& rn = m.rings;

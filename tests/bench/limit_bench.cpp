@@ -103,7 +103,8 @@ const IntoImpact& into_impact() {
 }
 
 // The ring kernel alone on that state, at most range(0) rings per SIMD group (1: ring by
-// ring; 4: AVX where the CPU has it): both give the same bits, this is what each costs.
+// ring; 4: AVX, 8: AVX-512 where the CPU has them): all give the same bits, this is what
+// each costs.
 void BM_RingKernel(benchmark::State& st) {
   const IntoImpact& a = into_impact();
   nf::State s = a.s;
@@ -117,7 +118,7 @@ void BM_RingKernel(benchmark::State& st) {
   st.counters["s_per_ring"] = benchmark::Counter(static_cast<double>(st.iterations()) * a.m.rings.size(),
                                                  benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
-BENCHMARK(BM_RingKernel)->Arg(1)->Arg(4)->Unit(benchmark::kMicrosecond)->MinTime(1.0);
+BENCHMARK(BM_RingKernel)->Arg(1)->Arg(4)->Arg(8)->Unit(benchmark::kMicrosecond)->MinTime(1.0);
 
 void BM_BarrierAImpactStep(benchmark::State& st) {
   const IntoImpact& a = into_impact();

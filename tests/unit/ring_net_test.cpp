@@ -833,35 +833,38 @@ bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
 }
 
 TEST(RingNetDynamics, LanesMatchRingByRing) {
-  // forces() takes rings 4 at a time in AVX lanes (where the CPU has AVX); it must give
-  // the ring-by-ring result bit for bit, through yielding, rupture and the groups that
-  // fall back (a broken ring, the odd ring at the end). A 5 x 5 panel (25 rings) thrown
-  // down at 100 m/s from its top border, every step compared over 40 ms.
+  // forces() takes rings 8 at a time in AVX-512 lanes, or 4 in AVX lanes (where the CPU
+  // has them); each must give the ring-by-ring result bit for bit, through yielding,
+  // rupture and the groups that fall back (a broken ring, the rings left at the end). A
+  // 5 x 5 panel (25 rings) thrown down at 100 m/s from its top border, every step
+  // compared over 40 ms.
   const Model m = hanging_panel(5, 1e-5);
   ASSERT_EQ(m.rings.size(), 25);
   State s = thrown_down(m);
-  int yield_steps = 0, mismatches = 0, widths[5] = {};
+  auto same = [](const State& a, const State& b) {
+    return same_bits(a.f, b.f) && same_bits(a.ring.plastic, b.ring.plastic) &&
+           same_bits(a.ring.perimeter, b.ring.perimeter) && same_bits(a.ring.tension, b.ring.tension) &&
+           same_bits(a.ring.peak, b.ring.peak) && same_bits(a.ring.broken, b.ring.broken) &&
+           same_bits(a.ring.broken_t, b.ring.broken_t) && a.ring.n_broken == b.ring.n_broken &&
+           a.ring.peak_ring == b.ring.peak_ring && a.ring.peak_all == b.ring.peak_all &&
+           a.ring.peak_phase == b.ring.peak_phase &&
+           std::memcmp(&a.energy.net_plastic, &b.energy.net_plastic, sizeof(double)) == 0;
+  };
+  int yield_steps = 0, mismatches = 0, widths[9] = {};
   for (int k = 0; k < 4000; ++k) {
-    State a = s, b = s;
-    std::fill(a.f.begin(), a.f.end(), Vec3(1, -2, 3));
-    std::fill(b.f.begin(), b.f.end(), Vec3(1, -2, 3));
+    State a = s, b = s, c = s;
+    for (State* x : {&a, &b, &c}) std::fill(x->f.begin(), x->f.end(), Vec3(1, -2, 3));
     ++widths[ring_net::forces_lanes(m, a, 4)];
+    ++widths[ring_net::forces_lanes(m, c, 8)];
     EXPECT_EQ(ring_net::forces_lanes(m, b, 1), 1);
-    const bool same = same_bits(a.f, b.f) && same_bits(a.ring.plastic, b.ring.plastic) &&
-                      same_bits(a.ring.perimeter, b.ring.perimeter) && same_bits(a.ring.tension, b.ring.tension) &&
-                      same_bits(a.ring.peak, b.ring.peak) && same_bits(a.ring.broken, b.ring.broken) &&
-                      same_bits(a.ring.broken_t, b.ring.broken_t) && a.ring.n_broken == b.ring.n_broken &&
-                      a.ring.peak_ring == b.ring.peak_ring && a.ring.peak_all == b.ring.peak_all &&
-                      a.ring.peak_phase == b.ring.peak_phase &&
-                      std::memcmp(&a.energy.net_plastic, &b.energy.net_plastic, sizeof(double)) == 0;
-    if (!same && ++mismatches < 4) ADD_FAILURE() << "lanes and ring by ring differ at step " << k;
+    if (!(same(a, b) && same(c, b)) && ++mismatches < 4) ADD_FAILURE() << "lanes and ring by ring differ at step " << k;
     yield_steps += !same_bits(a.ring.plastic, s.ring.plastic);
     step(m, s);
   }
   std::printf(
       "[ring_net] lanes vs ring by ring: 4000 steps, %d with yielding, %d rings broken, %d mismatches "
-      "(4 lanes used %d times, ring by ring %d)\n",
-      yield_steps, s.ring.n_broken, mismatches, widths[4], widths[1]);
+      "(8 lanes used %d times, 4 lanes %d, ring by ring %d)\n",
+      yield_steps, s.ring.n_broken, mismatches, widths[8], widths[4], widths[1]);
   if (widths[4] == 0) GTEST_SKIP() << "no AVX on this CPU: only ring by ring runs here";
   EXPECT_EQ(mismatches, 0);
   EXPECT_GT(yield_steps, 100);    // the yielding lanes were exercised
