@@ -75,8 +75,10 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <immintrin.h>
 #include <numbers>
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>  // AVX-512 mask types for the 8-lane kernel
+#endif
 
 #include "base/axial_damping.h"
 #include "base/format.h"
