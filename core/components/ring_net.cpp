@@ -76,6 +76,7 @@
 #include <cstdio>
 #include <cstring>
 #include <numbers>
+#include <utility>
 #if defined(__x86_64__) && defined(__GNUC__)
 #include <immintrin.h>  // AVX-512 mask types for the 8-lane kernel
 #endif
@@ -629,11 +630,6 @@ using M = decltype(V{} > V{});                      // comparison masks: all bit
   std::memcpy(&v, a + kRingStride * k, sizeof v);
   return v;
 }
-[[gnu::always_inline]] inline int lane_offset(int j, int /*K*/) { return j; }
-template <class F>
-[[gnu::always_inline]] inline V lanes(F f) {
-  return V{f(0), f(1), f(2), f(3)};
-}
 #include "components/ring_net_lanes.inc"
 }  // namespace avx
 #pragma GCC pop_options
@@ -664,13 +660,6 @@ using M = decltype(V{} > V{});
   std::memcpy(&lo, a + kRingStride * k, sizeof lo);
   std::memcpy(&hi, a + kRingStride * (K + k), sizeof hi);
   return __builtin_shufflevector(lo, hi, 0, 1, 2, 3, 4, 5, 6, 7);
-}
-[[gnu::always_inline]] inline int lane_offset(int j, int K) {
-  return j / kRingStride * kRingStride * K + j % kRingStride;
-}
-template <class F>
-[[gnu::always_inline]] inline V lanes(F f) {
-  return V{f(0), f(1), f(2), f(3), f(4), f(5), f(6), f(7)};
 }
 #include "components/ring_net_lanes.inc"
 }  // namespace avx512

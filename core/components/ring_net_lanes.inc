@@ -1,8 +1,22 @@
 // The lane kernel of the ring net (components/ring_net.cpp), included once per SIMD width
-// inside its target's namespace, which defines before it: W (lanes), V (W doubles), M (a
-// comparison's mask), vsqrt, lanes_set (bit j set where lane j of a mask is), load_k
-// (linkage k of the W rings), lane_offset (lane j's first value in a linkage array) and
-// lanes (a vector of f(0) .. f(W - 1)). Rings r0 .. r0 + W - 1 together, one lane each.
+// inside its target's namespace, which defines before it: W (lanes, a multiple of
+// kRingStride), V (W doubles), M (a comparison's mask), vsqrt, lanes_set (bit j set where
+// lane j of a mask is) and load_k (linkage k of the W rings from a linkage array of K per
+// ring). Rings r0 .. r0 + W - 1 together, one lane each.
+
+// Lane j's value of linkage 0 in a linkage array of K per ring, from the lanes' first
+// (groups of kRingStride rings, K kRingStride values each).
+[[gnu::always_inline]] inline int lane_offset(int j, int K) {
+  return j / kRingStride * kRingStride * K + j % kRingStride;
+}
+
+// A vector of the W values f(0) .. f(W - 1).
+template <class F>
+[[gnu::always_inline]] inline V lanes(F f) {
+  return [&]<int... j>(std::integer_sequence<int, j...>) { return V{f(j)...}; }
+  (std::make_integer_sequence<int, W>{});
+}
+
 void ring_lanes(Pass& p, int r0) {
   const int* q = &p.rn.node[4 * r0];
   const Vec3* x = p.x;
@@ -21,8 +35,8 @@ void ring_lanes(Pass& p, int r0) {
   const V zero = {};
   V dx[6], dy[6], dz[6], len[6], e[6], fk[6];
 
-  M yields = M{} != M{};          // the lanes where a law yields
-  M degenerate = yields;          // the lanes with a linkage of no (or no finite) length
+  M yields = M{} != M{};  // the lanes where a law yields
+  M degenerate = yields;  // the lanes with a linkage of no (or no finite) length
 #pragma GCC unroll 6
   for (int k = 0; k < 6; ++k) {
     dx[k] = px[kB[k]] - px[kA[k]];
