@@ -309,6 +309,21 @@ void init_state(const Model& m, State& s) {
   st.flips.assign(n, 0);
   st.group.assign(n, 0);
   st.group_end.assign(n, 0);
+  // The first step's start: the built lengths at the initial positions.
+  const SlidingCables& sc = m.sliding;
+  std::vector<uint8_t> attached(m.nodes.size(), 0);
+  for (int a = 0; a < static_cast<int>(m.posts.att_node.size()); ++a) attached[m.posts.att_node[a]] = 1;
+  st.f_start.assign(n, Vec3::Zero());
+  st.e_start.assign(n, 0.0);
+  st.on_post.assign(n, 0);
+  for (int k = 0; k < n; ++k) {
+    st.on_post[k] = attached[sc.n0[k]] || attached[sc.n1[k]];
+    const Vec3 d = s.x[sc.n1[k]] - s.x[sc.n0[k]];
+    const double L = d.norm(), l = st.rest[k], ea = sc.ea[sc.cable[k]];
+    if (!(L > l)) continue;
+    st.f_start[k] = (ea * (L - l) / (l * L)) * d;
+    st.e_start[k] = seg_energy(ea, L, l);
+  }
 }
 
 namespace {
@@ -347,27 +362,35 @@ void gather_units(const SlidingCables& sc, SlidingCableState& st, int c) {
 // Friction work of a cable's step. The cable's own balance over the step: the work the
 // nodes did on it, with the integrator's trapezoid 1/2 (F0 + F1) . dx (velocity Verlet's
 // kinetic energy change), minus the change of its elastic energy from (x0, l0) to (x1, l1)
-// (e1 [J] at the end). The start of the step is rebuilt: x0 = x1 - dt v (the drift used the
-// half-step velocity; exact for free nodes, to O(dt^2) for post attachments), l0 the
-// lengths before this redistribution. Booking this (rather than sigma times the jump of
-// -dE/dl at the committed tensions, whose error is O(k dx^2 (e - 1)) per step, an energy
-// gain of a few % where a cable slides fast through light net nodes) makes the ledger close
-// to the integrator's order (a step's value can come out negative: the scheme's own error,
-// booked where it arises). Segments a..b-1, l0 and t1 [N] per segment.
+// (e1 [J] at the end), dx = dt v (the drift's half-step velocity). The start F0 and its
+// energy are the last commit's (f_start, e_start). Where a post's rotation moved a node
+// (not dt v) the start is rebuilt at x0 = x1 - dt v, l0 the lengths before this
+// redistribution: the work and the energy change then follow the same path, and the gap
+// between that path and the arc cancels to first order. Booking this (rather than sigma
+// times the jump of -dE/dl at the committed tensions, whose error is O(k dx^2 (e - 1)) per
+// step, an energy gain of a few % where a cable slides fast through light net nodes) makes
+// the ledger close to the integrator's order (a step's value can come out negative: the
+// scheme's own error, booked where it arises). Segments a..b-1, l0 and t1 [N] per segment.
 double friction_work(const SlidingCables& sc, const State& s, int a, int b, double ea, const double* l0,
                      const double* t1, double e1) {
+  const SlidingCableState& st = s.slide;
   const double dt = s.dt;
   double e0 = 0, work = 0;
   for (int k = a; k < b; ++k) {
     const int i = sc.n0[k], j = sc.n1[k];
     const Vec3 dv = dt * (s.v[j] - s.v[i]);
-    const Vec3 d0 = (s.x[j] - s.x[i]) - dv;
-    const double L0 = d0.norm();
-    const double t0_L0 = L0 > l0[k] ? ea * (L0 - l0[k]) / (l0[k] * L0) : 0.0;  // [N/m] tension / length
-    e0 += 0.5 * t0_L0 * L0 * (L0 - l0[k]);
+    Vec3 f0 = st.f_start[k];  // [N] on n0
+    if (st.on_post[k]) {
+      const Vec3 d0 = (s.x[j] - s.x[i]) - dv;
+      const double L0 = d0.norm();
+      const double t0_L0 = L0 > l0[k] ? ea * (L0 - l0[k]) / (l0[k] * L0) : 0.0;  // [N/m] tension / length
+      e0 += 0.5 * t0_L0 * L0 * (L0 - l0[k]);
+      f0 = t0_L0 * d0;
+    } else {
+      e0 += st.e_start[k];
+    }
     // Forces on i (n0): t dir, on j: -t dir; the nodes do work on the cable against them.
-    const Vec3 f0 = t0_L0 * d0, f1 = t1[k] * s.slide.dir[k];
-    work += 0.5 * (f0 + f1).dot(dv);
+    work += 0.5 * (f0 + t1[k] * st.dir[k]).dot(dv);
   }
   return work - (e1 - e0);
 }
@@ -397,8 +420,13 @@ double commit_units(const SlidingCables& sc, State& s, int c, bool moved, const 
       s.f[sc.n1[k]] -= T * st.dir[k];
     }
   }
-  const int f = sc.first[c];
-  return moved ? friction_work(sc, s, f, f + sc.count[c], ea, l_old, st.tension.data(), e1) : 0.0;
+  const int f = sc.first[c], e = f + sc.count[c];
+  const double released = moved ? friction_work(sc, s, f, e, ea, l_old, st.tension.data(), e1) : 0.0;
+  for (int k = f; k < e; ++k) {  // the next step's start (after friction_work read this one's)
+    st.f_start[k] = st.tension[k] * st.dir[k];
+    st.e_start[k] = 0.5 * st.tension[k] * (st.len[k] - st.rest[k]);
+  }
+  return released;
 }
 
 // The solve of cable c, compiled apart for divided cables (kDivided) and the others.
@@ -465,8 +493,10 @@ double solve_cable(const Model& m, State& s, int c) {
       const double l = st.rest[k];
       const double T = st.len[k] > l ? ea * (st.len[k] - l) / l : 0.0;
       st.tension[k] = T;
-      s.f[sc.n0[k]] += T * st.dir[k];
-      s.f[sc.n1[k]] -= T * st.dir[k];
+      st.f_start[k] = T * st.dir[k];
+      st.e_start[k] = 0.5 * T * (st.len[k] - l);
+      s.f[sc.n0[k]] += st.f_start[k];
+      s.f[sc.n1[k]] -= st.f_start[k];
     }
     return 0;
   }
@@ -799,6 +829,8 @@ double solve_cable(const Model& m, State& s, int c) {
     st.rest[k] = l1[k];
     st.tension[k] = t1[k];
     const Vec3 fk = t1[k] * st.dir[k];
+    st.f_start[k] = fk;
+    st.e_start[k] = 0.5 * t1[k] * (len[k] - l1[k]);
     s.f[sc.n0[k]] += fk;
     s.f[sc.n1[k]] -= fk;
   }

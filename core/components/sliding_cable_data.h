@@ -51,6 +51,14 @@ struct SlidingCableState {
   int64_t held_at_bound = 0;         // solves with a point off the law because the segment it
                                      //   drains is at its minimum length (held by construction)
   std::vector<double> unit_tension;  // (n_seg) [N] a divided cable's unit tensions (warm start)
+  // The step's start for the friction work, per segment: its force on its node n0 [N] and
+  // its elastic energy [J] at the last commit (the positions and lengths the next step
+  // starts from). Set at init_state and by every solve; a change of s.x or rest outside a
+  // step needs a force evaluation (compute_forces) before the next step. on_post: the
+  // segment ends at a post's attachment, which the post's rotation moves (not dt v).
+  std::vector<Vec3> f_start;     // (n_seg)
+  std::vector<double> e_start;   // (n_seg)
+  std::vector<uint8_t> on_post;  // (n_seg)
   // Scratch, sized once (no allocation in a step).
   std::vector<double> len, ex, sigma, coef, lnew, work, t_start;  // (n_seg)
   std::vector<Vec3> dir;                                          // (n_seg)
