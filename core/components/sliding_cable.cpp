@@ -209,6 +209,8 @@ void build(Table& root, ModelBuilder& b) {
       sc.rest_min.push_back(min_ratio * rest);
       sc.mu.push_back(k == 0 ? -1.0 : mu_pt[k]);
       sc.free_point.push_back(free_pt.empty() ? 0 : free_pt[k]);
+      sc.on_post.push_back(b.m.nodes.kind[route[k]] == NodeKind::kPost ||
+                           b.m.nodes.kind[route[k + 1]] == NodeKind::kPost);
       sc.cable.push_back(ci);
       const double half = 0.5 * sec.linear_density * rest;  // [kg]
       b.m.nodes.mass[route[k]] += half;
@@ -311,13 +313,9 @@ void init_state(const Model& m, State& s) {
   st.group_end.assign(n, 0);
   // The first step's start: the built lengths at the initial positions.
   const SlidingCables& sc = m.sliding;
-  std::vector<uint8_t> attached(m.nodes.size(), 0);
-  for (int a = 0; a < static_cast<int>(m.posts.att_node.size()); ++a) attached[m.posts.att_node[a]] = 1;
   st.f_start.assign(n, Vec3::Zero());
   st.e_start.assign(n, 0.0);
-  st.on_post.assign(n, 0);
   for (int k = 0; k < n; ++k) {
-    st.on_post[k] = attached[sc.n0[k]] || attached[sc.n1[k]];
     const Vec3 d = s.x[sc.n1[k]] - s.x[sc.n0[k]];
     const double L = d.norm(), l = st.rest[k], ea = sc.ea[sc.cable[k]];
     if (!(L > l)) continue;
@@ -380,7 +378,7 @@ double friction_work(const SlidingCables& sc, const State& s, int a, int b, doub
     const int i = sc.n0[k], j = sc.n1[k];
     const Vec3 dv = dt * (s.v[j] - s.v[i]);
     Vec3 f0 = st.f_start[k];  // [N] on n0
-    if (st.on_post[k]) {
+    if (sc.on_post[k]) {
       const Vec3 d0 = (s.x[j] - s.x[i]) - dv;
       const double L0 = d0.norm();
       const double t0_L0 = L0 > l0[k] ? ea * (L0 - l0[k]) / (l0[k] * L0) : 0.0;  // [N/m] tension / length

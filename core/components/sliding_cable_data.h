@@ -25,6 +25,8 @@ struct SlidingCables {
   std::vector<double> rest_min;          // (n_seg) [m] the shortest a segment may become
   std::vector<double> mu;                // (n_seg) [-] friction at point k; < 0: pinned there
   std::vector<uint8_t> free_point;       // (n_seg) point k divides a span (segment_length)
+  std::vector<uint8_t> on_post;          // (n_seg) an end is a post's attachment (the post's
+                                         //   rotation moves it, not dt v)
   std::vector<int> cable;                // (n_seg) owning cable
   // The solve's units: the segments, except that a span divided by free points is one (its
   // segments share its material evenly). Slot first[c] + u, u < units[c]:
@@ -54,11 +56,9 @@ struct SlidingCableState {
   // The step's start for the friction work, per segment: its force on its node n0 [N] and
   // its elastic energy [J] at the last commit (the positions and lengths the next step
   // starts from). Set at init_state and by every solve; a change of s.x or rest outside a
-  // step needs a force evaluation (compute_forces) before the next step. on_post: the
-  // segment ends at a post's attachment, which the post's rotation moves (not dt v).
-  std::vector<Vec3> f_start;     // (n_seg)
-  std::vector<double> e_start;   // (n_seg)
-  std::vector<uint8_t> on_post;  // (n_seg)
+  // step needs a force evaluation (compute_forces) before the next step.
+  std::vector<Vec3> f_start;    // (n_seg)
+  std::vector<double> e_start;  // (n_seg)
   // Scratch, sized once (no allocation in a step).
   std::vector<double> len, ex, sigma, coef, lnew, work, t_start;  // (n_seg)
   std::vector<Vec3> dir;                                          // (n_seg)
