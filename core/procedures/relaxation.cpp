@@ -56,6 +56,7 @@ Relaxation::Relaxation(const Model& m, State& s, const Phase& p)
   if (!active_) return;
   if (m.posts.size() > 0) posts_on_fictitious_inertia();
   nodes_on_fictitious_inertia();
+  keep_step();  // the lighter nodes' cross terms raise their stiff neighbours' bounds
 }
 
 void Relaxation::posts_on_fictitious_inertia() {
@@ -92,12 +93,35 @@ void Relaxation::nodes_on_fictitious_inertia() {
   const double w2n = free_nodes_bound(m, s, w2);
   if (!(w2n > 0)) return;
   s.node_inertia = m.nodes.mass;
+  w2_cap_ = w2n;
   for (int n = 0; n < m.nodes.size(); ++n) {
     const double g = 2 * w2[n] / w2n;
     if (!(s.inv_mass[n] > 0 && g > 0 && g < 1)) continue;
     s.energy.damping += 0.5 * (1 - g) * m.nodes.mass[n] * s.v[n].squaredNorm();
     s.node_inertia[n] = g * m.nodes.mass[n];
     s.inv_mass[n] = 1 / s.node_inertia[n];
+  }
+}
+
+// A node's bound rises as the net settles (a sliding segment drained shorter, a boulder's
+// contacts taken up, a post's attachment turned): on the inertia it started with, the node
+// would take the step down with it, and every other node's progress per step with the
+// step (barrier B's second hold: from 1.9e-5 to 1.4e-5 s, set by a clip's node beside a
+// drained segment). It gets the inertia that takes its bound back to the cap instead,
+// its momentum kept (the kinetic energy that goes is booked as damping). Its cross terms
+// with its neighbours scale as the square root of its inverse inertia, so one pass can
+// leave it a little above the cap: the next frame's takes it closer, and the step is
+// always estimated from the bounds as they are.
+void Relaxation::keep_step() {
+  if (!active_ || s_.node_inertia.empty() || !(w2_cap_ > 0)) return;
+  const std::vector<double> w2 = node_omega2(m_, nullptr, nullptr, &s_);
+  for (int n = 0; n < m_.nodes.size(); ++n) {
+    if (!(s_.inv_mass[n] > 0 && w2[n] > w2_cap_)) continue;
+    const double r = w2[n] / w2_cap_;  // [-] the rise of its inertia
+    s_.energy.damping += 0.5 * s_.node_inertia[n] * s_.v[n].squaredNorm() * (1 - 1 / r);
+    s_.v[n] /= r;
+    s_.node_inertia[n] *= r;
+    s_.inv_mass[n] = 1 / s_.node_inertia[n];
   }
 }
 
@@ -203,12 +227,14 @@ void Relaxation::frame() {
 
 nlohmann::json Relaxation::end() {
   if (!active_) return nullptr;
-  // The lighter nodes stop (back on their masses their velocity would carry more energy).
+  // The nodes off their masses stop (a lighter one's velocity would carry more energy on
+  // its mass).
   int lighter = 0;
-  double least = 1;  // [-] the smallest share of its mass a node moved on
+  double least = 1, most = 1;  // [-] the smallest and largest share of its mass a node moved on
   for (int n = 0; n < static_cast<int>(s_.node_inertia.size()); ++n) {
     if (s_.node_inertia[n] == m_.nodes.mass[n]) continue;
-    ++lighter, least = std::min(least, s_.node_inertia[n] / m_.nodes.mass[n]);
+    const double g = s_.node_inertia[n] / m_.nodes.mass[n];
+    ++lighter, least = std::min(least, g), most = std::max(most, g);
     s_.energy.damping += 0.5 * s_.node_inertia[n] * s_.v[n].squaredNorm();
     s_.v[n].setZero();
     if (s_.inv_mass[n] > 0) s_.inv_mass[n] = 1.0 / m_.nodes.mass[n];
@@ -230,11 +256,9 @@ nlohmann::json Relaxation::end() {
     for (int q = 0; q < m_.posts.size(); ++q) post::scale_inertia(s_, q, 1 / post_scale_[q]);
     std::fill(post_scale_.begin(), post_scale_.end(), 1.0);
   }
-  return {{"step_ratio", p_.step_ratio},
-          {"boulder_inertia_scale", boulders},
-          {"post_inertia_scale", posts},
-          {"nodes_on_fictitious_inertia", lighter},
-          {"node_inertia_scale_min", least}};
+  return {{"step_ratio", p_.step_ratio},     {"boulder_inertia_scale", boulders},
+          {"post_inertia_scale", posts},     {"nodes_on_fictitious_inertia", lighter},
+          {"node_inertia_scale_min", least}, {"node_inertia_scale_max", most}};
 }
 
 }  // namespace nf

@@ -4,7 +4,8 @@
 //  - its own step: Phase::step_ratio of the critical step estimated in its current state,
 //    never below the scene's dt, estimated again at every frame;
 //  - the posts on fictitious inertia, each post's rotation at half the nodes' bound, and
-//    the free nodes at half their largest bound (State::node_inertia);
+//    the free nodes at half their largest bound (State::node_inertia), and none above
+//    that bound as the net settles (keep_step);
 //  - a boulder the net has brought to rest on fictitious inertia, the least its contacts
 //    allow at the step; its weight stays m g.
 // Every kinetic energy these changes remove is booked as damping; the phase ends at rest
@@ -26,6 +27,10 @@ class Relaxation {
   bool active() const { return active_; }
   // [s] The step for the current state (the scene's dt when inactive).
   double step() const;
+  // At every frame, before step(): a free node whose bound rose above the free nodes'
+  // largest at the phase's start gets the inertia that brings it back, its momentum kept,
+  // so that the step does not fall as the net settles.
+  void keep_step();
   // Kinetic damping, after every step of a phase with Phase::kinetic_damping (active or
   // not): at a peak of the kinetic energy (on the inertias they move on) every velocity is
   // zeroed (free nodes, and the posts with their attached nodes); in the steps after a peak
@@ -56,6 +61,7 @@ class Relaxation {
   double ke_prev_ = 0;              // [J] the last step's kinetic energy (kinetic damping)
   double alpha_;                    // [-] the velocity damping per step now (after a peak)
   int since_peak_ = 0;              // [steps] since the last peak
+  double w2_cap_ = 0;               // [1/s^2] the free nodes' largest bound at the start
 };
 
 }  // namespace nf

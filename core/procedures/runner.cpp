@@ -332,6 +332,7 @@ bool frame(RunContext& c, const Phase& p, PhaseRecord& rec, const std::vector<Ve
     if (rec.residual.value < p.residual_tol) return false;
   }
   if (rec.relax) {
+    relaxation.keep_step();
     c.clock.set_dt(relaxation.step());
     rec.dt_min = std::min(rec.dt_min, s.dt), rec.dt_max = std::max(rec.dt_max, s.dt);
     relaxation.frame();

@@ -3,7 +3,8 @@
 // damping zeroes every velocity at a peak of the kinetic energy and books it as damping,
 // and damps the velocities by a factor fading out after each peak;
 // a boulder moving against its force is quenched on its own; free nodes with headroom
-// move on fictitious inertia (their weight their own) and get their masses back at the end.
+// move on fictitious inertia (their weight their own) and get their masses back at the end;
+// a node whose bound rises gets inertia so that the step does not fall.
 #include "procedures/relaxation.h"
 
 #include <gtest/gtest.h>
@@ -140,7 +141,10 @@ diameter = 0.002
   const double e0 = s.energy.total();
   Relaxation relax(m, s, m.phases[0]);
   EXPECT_EQ(s.node_inertia.size(), static_cast<size_t>(m.nodes.size()));
-  EXPECT_EQ(s.node_inertia[a], m.nodes.mass[a]);  // the largest bound keeps its mass
+  // The largest bound keeps its mass, and a little more for its lighter neighbour's cross
+  // term (keep_step).
+  EXPECT_GE(s.node_inertia[a], m.nodes.mass[a]);
+  EXPECT_LT(s.node_inertia[a], 1.1 * m.nodes.mass[a]);
   EXPECT_LT(s.node_inertia[b], 0.1 * m.nodes.mass[b]);
   EXPECT_EQ(s.inv_mass[b], 1 / s.node_inertia[b]);
   compute_forces(m, s);
@@ -177,6 +181,46 @@ TEST(Relaxation, FreeNodesWithHeadroomRelaxOnFictitiousInertia) {
   EXPECT_LT(std::abs(fine.ledger_error), 2e-3 * fine.damping);
   const double order = std::log(coarse.ledger_error / fine.ledger_error) / std::log(8.0);
   EXPECT_NEAR(order, 2.0, 0.2);  // the integrator's, not a booking error (which would not fall)
+}
+
+// A node whose bound rose during the phase (here the stiff cable's node, on a quarter of its
+// inertia as if its stiffness had quadrupled) would take the step down: keep_step gives it
+// the inertia back, its momentum kept and the kinetic energy that goes booked, until the
+// step is the phase's again.
+TEST(Relaxation, ANodeWhoseBoundRoseGetsInertiaAndTheStepStays) {
+  const Model m = test::model_from(scene("kinetic_damping = true\nstep_ratio = 0.8\n") + R"(
+[[point]]
+name = "heavy"
+position = [0.0, 0.0, -1.0]
+mass = 50.0
+
+[[cable]]
+name = "soft"
+points = ["mass", "heavy"]
+diameter = 0.002
+)");
+  State s = make_state(m);
+  s.active[0] = 0;
+  Relaxation relax(m, s, m.phases[0]);
+  const int a = test::node_named(m, "mass");
+  const double step0 = relax.step(), inertia0 = s.node_inertia[a];
+  s.node_inertia[a] /= 4;
+  s.inv_mass[a] = 1 / s.node_inertia[a];
+  EXPECT_LT(relax.step(), 0.6 * step0);
+  s.v[a] = Vec3(0.1, 0, -0.3);
+  const Vec3 p0 = s.node_inertia[a] * s.v[a];                         // [kg m/s]
+  const double ke0 = 0.5 * s.node_inertia[a] * s.v[a].squaredNorm();  // [J]
+  const double d0 = s.energy.damping;
+  relax.keep_step();
+  EXPECT_GT(s.node_inertia[a], 2 * inertia0 / 4);
+  EXPECT_EQ(s.inv_mass[a], 1 / s.node_inertia[a]);
+  EXPECT_LT((s.node_inertia[a] * s.v[a] - p0).norm(), 1e-14 * p0.norm());  // momentum kept
+  const double ke1 = 0.5 * s.node_inertia[a] * s.v[a].squaredNorm();
+  EXPECT_GT(ke0 - ke1, 0.1 * ke0);
+  EXPECT_NEAR(s.energy.damping - d0, ke0 - ke1, 1e-14 * ke0);  // what goes is booked
+  for (int k = 0; k < 50 && relax.step() < step0 * (1 - 1e-9); ++k) relax.keep_step();
+  EXPECT_GE(relax.step(), step0 * (1 - 1e-9));
+  EXPECT_LE(s.node_inertia[a], 1.01 * inertia0);  // its bound back, not more
 }
 
 }  // namespace
