@@ -104,10 +104,10 @@ void Relaxation::nodes_on_fictitious_inertia() {
 }
 
 // A node's bound rises as the net settles (a sliding segment drained shorter, a boulder's
-// contacts taken up, a post's attachment turned): on the inertia it started with, the node
-// would take the step down with it, and every other node's progress per step with the
-// step (barrier B's second hold: from 1.9e-5 to 1.4e-5 s, set by a clip's node beside a
-// drained segment). It gets the inertia that takes its bound back to the cap instead,
+// contacts taken up): on the inertia it started with, the node would take the step down
+// with it, and every other node's progress per step with the step (barrier B's second
+// hold: from 1.8e-5 to 1.4e-5 s, set by a drained segment of a seam cable, then by a clip
+// at a clip point). It gets the inertia that takes its bound back to the cap instead,
 // its momentum kept (the kinetic energy that goes is booked as damping). Its cross terms
 // with its neighbours scale as the square root of its inverse inertia, so one pass can
 // leave it a little above the cap: the next frame's takes it closer, and the step is

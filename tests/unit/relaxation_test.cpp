@@ -119,10 +119,9 @@ struct Relaxed {
   double ledger_error = 0, damping = 0;  // [J]
 };
 
-Relaxed relax_two_cables(double step_ratio) {
-  const Model m = test::model_from(
-      scene("kinetic_damping = true\nstep_ratio = " + std::to_string(step_ratio) + "\nresidual_tol = 1e-9\n") +
-      R"(
+// The scene with a 50 kg node on a soft cable below the 2 kg one.
+Model two_cables(const std::string& phase_keys) {
+  return test::model_from(scene(phase_keys) + R"(
 [[point]]
 name = "heavy"
 position = [0.0, 0.0, -1.0]
@@ -133,6 +132,11 @@ name = "soft"
 points = ["mass", "heavy"]
 diameter = 0.002
 )");
+}
+
+Relaxed relax_two_cables(double step_ratio) {
+  const Model m =
+      two_cables("kinetic_damping = true\nstep_ratio = " + std::to_string(step_ratio) + "\nresidual_tol = 1e-9\n");
   State s = make_state(m);
   const int a = test::node_named(m, "mass"), b = test::node_named(m, "heavy");
   s.active[0] = 0;  // the boulder waits for a launch, as in a run
@@ -188,17 +192,7 @@ TEST(Relaxation, FreeNodesWithHeadroomRelaxOnFictitiousInertia) {
 // the inertia back, its momentum kept and the kinetic energy that goes booked, until the
 // step is the phase's again.
 TEST(Relaxation, ANodeWhoseBoundRoseGetsInertiaAndTheStepStays) {
-  const Model m = test::model_from(scene("kinetic_damping = true\nstep_ratio = 0.8\n") + R"(
-[[point]]
-name = "heavy"
-position = [0.0, 0.0, -1.0]
-mass = 50.0
-
-[[cable]]
-name = "soft"
-points = ["mass", "heavy"]
-diameter = 0.002
-)");
+  const Model m = two_cables("kinetic_damping = true\nstep_ratio = 0.8\n");
   State s = make_state(m);
   s.active[0] = 0;
   Relaxation relax(m, s, m.phases[0]);
