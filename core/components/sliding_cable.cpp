@@ -393,6 +393,13 @@ double friction_work(const SlidingCables& sc, const State& s, int a, int b, doub
   return work - (e1 - e0);
 }
 
+// The next step's start of segment k for the friction work: its force on n0 [N] and its
+// elastic energy [J] at tension T [N], length L and material l [m] as committed.
+inline void keep_start(SlidingCableState& st, int k, double T, double L, double l) {
+  st.f_start[k] = T * st.dir[k];
+  st.e_start[k] = 0.5 * T * (L - l);
+}
+
 // A divided cable's commit: each span's new material l1 [m] shared evenly among its
 // segments (where material moved), every segment's tension from its own length, the slip
 // state and the units' tensions t1 [N] (the next warm start) kept. Returns the friction work.
@@ -420,10 +427,7 @@ double commit_units(const SlidingCables& sc, State& s, int c, bool moved, const 
   }
   const int f = sc.first[c], e = f + sc.count[c];
   const double released = moved ? friction_work(sc, s, f, e, ea, l_old, st.tension.data(), e1) : 0.0;
-  for (int k = f; k < e; ++k) {  // the next step's start (after friction_work read this one's)
-    st.f_start[k] = st.tension[k] * st.dir[k];
-    st.e_start[k] = 0.5 * st.tension[k] * (st.len[k] - st.rest[k]);
-  }
+  for (int k = f; k < e; ++k) keep_start(st, k, st.tension[k], st.len[k], st.rest[k]);  // after friction_work
   return released;
 }
 
@@ -491,8 +495,7 @@ double solve_cable(const Model& m, State& s, int c) {
       const double l = st.rest[k];
       const double T = st.len[k] > l ? ea * (st.len[k] - l) / l : 0.0;
       st.tension[k] = T;
-      st.f_start[k] = T * st.dir[k];
-      st.e_start[k] = 0.5 * T * (st.len[k] - l);
+      keep_start(st, k, T, st.len[k], l);
       s.f[sc.n0[k]] += st.f_start[k];
       s.f[sc.n1[k]] -= st.f_start[k];
     }
@@ -826,11 +829,9 @@ double solve_cable(const Model& m, State& s, int c) {
   for (int k = f; k < e; ++k) {
     st.rest[k] = l1[k];
     st.tension[k] = t1[k];
-    const Vec3 fk = t1[k] * st.dir[k];
-    st.f_start[k] = fk;
-    st.e_start[k] = 0.5 * t1[k] * (len[k] - l1[k]);
-    s.f[sc.n0[k]] += fk;
-    s.f[sc.n1[k]] -= fk;
+    keep_start(st, k, t1[k], len[k], l1[k]);
+    s.f[sc.n0[k]] += st.f_start[k];
+    s.f[sc.n1[k]] -= st.f_start[k];
   }
   return released;
 }
