@@ -8,13 +8,20 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
-# No -ffast-math: results must be bit-identical and NaN checks must work.
-set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
+# No -ffast-math: results must be bit-identical and NaN checks must work. -O3 gives the same
+# bits as -O2 (no reassociation, no FMA on the x86-64 baseline) and runs barriers A and B
+# 3-4 % faster (docs/performance.md).
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 # Warnings on every target, as errors by default (CI builds with the default).
 option(NETFALL_WERROR "Treat compiler warnings as errors" ON)
 add_compile_options(-Wall -Wextra)
+# At -O3, GCC 12 warns inside libstdc++'s std::string concatenation (-Wrestrict, a false
+# positive many projects report), at code that only formats text.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  add_compile_options($<$<CONFIG:Release>:-Wno-restrict>)
+endif()
 if(NETFALL_WERROR)
   add_compile_options(-Werror)
 endif()
