@@ -30,7 +30,7 @@ using Clock = std::chrono::steady_clock;
 // Independent multiply-add chains (16 accumulators, enough to hide the latency):
 // operations per second [op/s]. Kept scalar, as the solver's code is outside the ring
 // lanes and as the floor counts operations: -O3 would pack the chains two to an SSE2
-// register (19.5 instead of 7.4 Gop/s on this machine).
+// register (19.5 against 6.8 Gop/s scalar in one run on this machine).
 __attribute__((optimize("no-tree-vectorize"))) double measure_op_rate(double seconds) {
   double a[16];
   for (int k = 0; k < 16; ++k) a[k] = 1 + 0.1 * k;
